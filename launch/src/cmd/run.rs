@@ -1,0 +1,10 @@
+//! `swellcast run` (not built yet).
+
+use crate::error::{CliError, CliResult};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> CliResult {
+    Err(CliError::runtime("`swellcast run` is not implemented yet"))
+}

@@ -1,0 +1,12 @@
+//! `swellcast skill` (not built yet).
+
+use crate::error::{CliError, CliResult};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> CliResult {
+    Err(CliError::runtime(
+        "`swellcast skill` is not implemented yet",
+    ))
+}
