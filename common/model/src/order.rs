@@ -1,0 +1,1 @@
+//! Batch AR order selection (FPE/AIC/BIC): owned by the "fit" engineer.
