@@ -1,0 +1,43 @@
+//! [`DirectChannel`]: estimator and forecaster in the pipeline's order, for
+//! `swellcast predict`, `swellcast skill` and tests: forecast from sample K with the
+//! parameters through K − 1, then update the parameters with sample K.
+
+use super::MAX_REPORTED;
+use super::{DirectEstimator, DirectForecaster, DirectPrediction, DirectSpec, DirectSpecError};
+
+pub struct DirectChannel {
+    est: DirectEstimator,
+    fc: DirectForecaster,
+    out: [DirectPrediction; MAX_REPORTED],
+    count: usize,
+}
+
+impl DirectChannel {
+    pub fn new(spec: &DirectSpec, horizons_s: &[f64]) -> Result<Self, DirectSpecError> {
+        Ok(DirectChannel {
+            est: DirectEstimator::new(spec)?,
+            fc: DirectForecaster::new(spec, horizons_s)?,
+            out: [DirectPrediction::default(); MAX_REPORTED],
+            count: horizons_s.len(),
+        })
+    }
+
+    /// Predictions made at sample K (flags say whether they are warm); a rejected
+    /// sample leaves the previous predictions and all state unchanged.
+    pub fn step(&mut self, z_deg: f64) -> &[DirectPrediction] {
+        if self.fc.step(z_deg, self.est.params(), &mut self.out) {
+            self.est.update(z_deg);
+        } else {
+            self.est.update(z_deg); // counted as rejected there too
+        }
+        &self.out[..self.count]
+    }
+
+    pub fn estimator(&self) -> &DirectEstimator {
+        &self.est
+    }
+
+    pub fn is_warm(&self) -> bool {
+        self.est.params().flags & super::DirectFlags::WARMING_UP == 0
+    }
+}

@@ -1,0 +1,350 @@
+//! [`DirectEstimator`]: the estimator half of the direct model (the pipeline's estimator
+//! process runs it and publishes [`DirectParams`]).
+//!
+//! Per sample t: (1) record the out-of-sample prediction φ_tᵀβ_h of every horizon, made
+//! with parameters through t − 1 exactly as the forecaster makes it; (2) for every h
+//! whose target z_t − z_{t−h} just arrived, score the prediction made at t − h and update
+//! β_h ← β_h + g_{t−h}(y − φ_{t−h}ᵀβ_h) with the stored shared gain (exact RLS per
+//! horizon, see [`super::rls`]); (3) update the shared P with φ_t; (4) when the last
+//! horizon of origin t − H is scored, update the rate and acceleration error variances
+//! from the central differences of that origin's error path.
+//!
+//! Limits are honest: the variances are exponentially weighted means of a-priori errors,
+//! minus the white sensor noise that the measured target contains (noise variance
+//! estimated as E[(Δ³z)²]/20: Δ³ of a 20 Hz sea is dominated by the noise).
+
+use super::params::{DirectFlags, DirectParams};
+use super::regressors::{Layout, Regressors};
+use super::rls::{dot, SharedGain};
+use super::unwrap::Unwrapper;
+use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_STEPS};
+
+const RING: usize = MAX_STEPS + 1;
+/// The variance left after subtracting the noise is kept at least this fraction of the
+/// raw residual variance (the noise estimate is itself noisy).
+const FLOOR: f64 = 0.05;
+/// A model whose error variance exceeds the hold's by this factor is reset.
+const DIVERGED: f64 = 100.0;
+/// Time constant of the fallback decision's error averages, seconds.
+const QUICK_TAU_S: f64 = 3.0;
+/// Fall back when the model's recent error variance exceeds the hold's by this factor;
+/// return when it is below the hold's again (hysteresis, so the choice does not chatter).
+const FALLBACK_RATIO: f64 = 2.0;
+
+/// Counters of what the estimator did with its input.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DirectCounters {
+    pub accepted: u64,
+    pub rejected: u64,
+    pub resets: u64,
+    pub fallbacks: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Ewma {
+    alpha: f64,
+    mean: f64,
+    weight: f64,
+}
+
+impl Ewma {
+    fn new(alpha: f64) -> Self {
+        Ewma {
+            alpha,
+            mean: 0.0,
+            weight: 0.0,
+        }
+    }
+    /// Bias-corrected during the first samples (mean of what was seen so far).
+    fn push(&mut self, x: f64) {
+        self.weight = self.weight * (1.0 - self.alpha) + self.alpha;
+        self.mean += (x - self.mean) * (self.alpha / self.weight);
+    }
+}
+
+pub struct DirectEstimator {
+    spec: DirectSpec,
+    layout: Layout,
+    n: usize,
+    steps: usize,
+    stencil: usize,
+    unwrap: Unwrapper,
+    regs: Regressors,
+    rls: SharedGain,
+    /// Ring over origins s (index s % RING): φ_s, g_s, z_s, out-of-sample predictions
+    /// of every horizon, and the model's and the hold's errors.
+    phi: Box<[[f64; MAX_REGRESSORS]; RING]>,
+    gain: Box<[[f64; MAX_REGRESSORS]; RING]>,
+    z: [f64; RING],
+    valid: [bool; RING],
+    pred: Box<[[f64; MAX_STEPS]; RING]>,
+    err: Box<[[f64; MAX_STEPS + 1]; RING]>,
+    hold: Box<[[f64; MAX_STEPS + 1]; RING]>,
+    model_var: [Ewma; MAX_STEPS],
+    hold_var: [Ewma; MAX_STEPS],
+    model_rate: [Ewma; MAX_STEPS],
+    hold_rate: [Ewma; MAX_STEPS],
+    model_accel: [Ewma; MAX_STEPS],
+    hold_accel: [Ewma; MAX_STEPS],
+    noise: Ewma,
+    /// Fast (3 s) error variances of model and hold at the longest horizon: the
+    /// fallback decision must follow a failure within seconds, not the 60 s of the limits.
+    quick_model: Ewma,
+    quick_hold: Ewma,
+    d3: [f64; 4],
+    params: DirectParams,
+    counters: DirectCounters,
+    warmup: u64,
+    t: u64,
+    scratch: [f64; MAX_REGRESSORS],
+}
+
+impl DirectEstimator {
+    pub fn new(spec: &DirectSpec) -> Result<Self, DirectSpecError> {
+        spec.validate()?;
+        let layout = Layout::new(spec);
+        let n = layout.count();
+        let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
+        let e = Ewma::new(alpha);
+        let mut params = DirectParams::empty();
+        params.n = n as u16;
+        params.steps = spec.steps as u16;
+        let warm = (spec.warmup_s / spec.dt).round() as u64;
+        Ok(DirectEstimator {
+            spec: *spec,
+            layout,
+            n,
+            steps: spec.steps,
+            stencil: spec.stencil,
+            unwrap: Unwrapper::default(),
+            regs: Regressors::new(layout),
+            rls: SharedGain::new(n, spec.forgetting, 1e4),
+            phi: Box::new([[0.0; MAX_REGRESSORS]; RING]),
+            gain: Box::new([[0.0; MAX_REGRESSORS]; RING]),
+            z: [0.0; RING],
+            valid: [false; RING],
+            pred: Box::new([[0.0; MAX_STEPS]; RING]),
+            err: Box::new([[0.0; MAX_STEPS + 1]; RING]),
+            hold: Box::new([[0.0; MAX_STEPS + 1]; RING]),
+            model_var: [e; MAX_STEPS],
+            hold_var: [e; MAX_STEPS],
+            model_rate: [e; MAX_STEPS],
+            hold_rate: [e; MAX_STEPS],
+            model_accel: [e; MAX_STEPS],
+            hold_accel: [e; MAX_STEPS],
+            noise: e,
+            quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
+            quick_hold: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
+            d3: [0.0; 4],
+            params,
+            counters: DirectCounters::default(),
+            warmup: (layout.span as u64 + spec.steps as u64).max(warm),
+            t: 0,
+            scratch: [0.0; MAX_REGRESSORS],
+        })
+    }
+
+    pub fn spec(&self) -> &DirectSpec {
+        &self.spec
+    }
+
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    pub fn params(&self) -> &DirectParams {
+        &self.params
+    }
+
+    pub fn counters(&self) -> DirectCounters {
+        self.counters
+    }
+
+    /// Takes sample t (degrees) and returns the parameters through it. A non-finite
+    /// sample is counted and ignored (state unchanged).
+    pub fn update(&mut self, z_deg: f64) -> &DirectParams {
+        if !z_deg.is_finite() {
+            self.counters.rejected += 1;
+            tracing::debug!(z_deg, "direct estimator: non-finite sample rejected");
+            return &self.params;
+        }
+        self.counters.accepted += 1;
+        let z = if self.spec.circular {
+            self.unwrap.unwrap(z_deg)
+        } else {
+            z_deg
+        };
+        self.regs.push(z);
+        let zr = self.regs.newest();
+        let t = self.t;
+        let slot = (t % RING as u64) as usize;
+        self.noise_update(zr);
+
+        // (1) out-of-sample predictions of origin t with β through t − 1.
+        let ready = self.regs.ready();
+        if ready {
+            self.regs.fill(&mut self.scratch);
+            let n = self.n;
+            for h in 0..self.steps {
+                self.pred[slot][h] = dot(&self.params.beta[h][..n], &self.scratch[..n]);
+            }
+        }
+
+        // (2) targets that arrived with z_t: score and update β_h.
+        let mut finite = true;
+        for h in 1..=self.steps {
+            if (h as u64) > t {
+                break;
+            }
+            let s = ((t - h as u64) % RING as u64) as usize;
+            if !self.valid[s] {
+                continue;
+            }
+            let y = zr - self.z[s];
+            let e_oos = y - self.pred[s][h - 1];
+            self.err[s][h] = e_oos;
+            self.hold[s][h] = y;
+            self.model_var[h - 1].push(e_oos * e_oos);
+            self.hold_var[h - 1].push(y * y);
+            if h == self.steps - self.stencil {
+                self.quick_model.push(e_oos * e_oos);
+                self.quick_hold.push(y * y);
+            }
+            let b = &mut self.params.beta[h - 1];
+            let (phi, g) = (&self.phi[s], &self.gain[s]);
+            let mut fit = 0.0;
+            for j in 0..self.n {
+                fit += phi[j] * b[j];
+            }
+            let e = y - fit;
+            for j in 0..self.n {
+                b[j] += g[j] * e;
+            }
+            finite &= b[self.n - 1].is_finite() && e.is_finite();
+        }
+
+        // (3) shared gain for origin t.
+        if ready {
+            self.phi[slot] = self.scratch;
+            finite &= self
+                .rls
+                .update(&self.scratch[..self.n], &mut self.gain[slot]);
+            self.z[slot] = zr;
+            self.err[slot][0] = 0.0;
+            self.hold[slot][0] = 0.0;
+        }
+        self.valid[slot] = ready;
+
+        // (4) origin t − H is complete: rate and acceleration errors.
+        if t >= self.steps as u64 {
+            let s = ((t - self.steps as u64) % RING as u64) as usize;
+            if self.valid[s] {
+                self.derivative_errors(s);
+            }
+        }
+
+        self.t += 1;
+        self.params.through = t;
+        self.check(finite);
+        self.publish_sd();
+        &self.params
+    }
+
+    fn noise_update(&mut self, z: f64) {
+        // Δ³z = z_t − 3z_{t−1} + 3z_{t−2} − z_{t−3}; Var = 20σ² for white noise.
+        self.d3 = [z, self.d3[0], self.d3[1], self.d3[2]];
+        if self.regs.count() >= 4 {
+            let d = self.d3[0] - 3.0 * self.d3[1] + 3.0 * self.d3[2] - self.d3[3];
+            self.noise.push(d * d / 20.0);
+        }
+    }
+
+    fn derivative_errors(&mut self, s: usize) {
+        let dt = self.spec.dt;
+        for h in 1..=self.steps - self.stencil {
+            let k = self.stencil.min(h);
+            let kd = k as f64 * dt;
+            let (e, y) = (&self.err[s], &self.hold[s]);
+            let er = (e[h + k] - e[h - k]) / (2.0 * kd);
+            let ea = (e[h + k] - 2.0 * e[h] + e[h - k]) / (kd * kd);
+            let yr = (y[h + k] - y[h - k]) / (2.0 * kd);
+            let ya = (y[h + k] - 2.0 * y[h] + y[h - k]) / (kd * kd);
+            self.model_rate[h - 1].push(er * er);
+            self.model_accel[h - 1].push(ea * ea);
+            self.hold_rate[h - 1].push(yr * yr);
+            self.hold_accel[h - 1].push(ya * ya);
+        }
+    }
+
+    /// The model's own checks: finite numbers, no divergence against the hold, and the
+    /// model beating the hold at the longest horizon; otherwise fall back, flagged.
+    fn check(&mut self, finite: bool) {
+        let h = self.steps - self.stencil - 1;
+        let (m, hold) = (self.model_var[h].mean, self.hold_var[h].mean);
+        let diverged = self.model_var[h].weight > 0.5 && m > DIVERGED * hold.max(f64::MIN_POSITIVE);
+        if !finite || !m.is_finite() || diverged {
+            self.counters.resets += 1;
+            tracing::warn!(
+                through = self.t - 1,
+                "direct model failed its checks: RLS reset"
+            );
+            self.rls.reset();
+            for b in self.params.beta.iter_mut() {
+                b.fill(0.0);
+            }
+            for v in self.model_var.iter_mut() {
+                *v = Ewma::new(v.alpha);
+            }
+            self.quick_model = self.quick_hold;
+            self.params.flags = DirectFlags::RESET | DirectFlags::FALLBACK;
+            return;
+        }
+        let warming = self.t < self.warmup;
+        let (qm, qh) = (self.quick_model.mean, self.quick_hold.mean);
+        let was = self.params.flags & DirectFlags::FALLBACK != 0;
+        let limit = if was { qh } else { FALLBACK_RATIO * qh };
+        let worse = qm.partial_cmp(&limit) == Some(std::cmp::Ordering::Greater);
+        let mut flags = 0;
+        if warming {
+            flags |= DirectFlags::WARMING_UP;
+        } else if worse {
+            flags |= DirectFlags::FALLBACK;
+            if self.params.flags & DirectFlags::FALLBACK == 0 {
+                self.counters.fallbacks += 1;
+                tracing::info!(
+                    through = self.t - 1,
+                    "direct model worse than hold: fallback"
+                );
+            }
+        }
+        self.params.flags = flags;
+    }
+
+    fn publish_sd(&mut self) {
+        let nv = self.noise.mean.max(0.0);
+        self.params.noise_sd = nv.sqrt();
+        let hold = self.params.uses_fallback();
+        let dt = self.spec.dt;
+        let clean = |raw: f64, noise: f64| (raw - noise).max(FLOOR * raw).sqrt();
+        for h in 1..=self.steps {
+            let i = h - 1;
+            let (v, r, a) = if hold {
+                (self.hold_var[i], self.hold_rate[i], self.hold_accel[i])
+            } else {
+                (self.model_var[i], self.model_rate[i], self.model_accel[i])
+            };
+            let k = self.stencil.min(h) as f64 * dt;
+            let sd = |e: Ewma, noise: f64| {
+                if e.weight > 0.0 {
+                    clean(e.mean, noise)
+                } else {
+                    f64::INFINITY
+                }
+            };
+            self.params.sd_angle[i] = sd(v, nv);
+            // Noise in the measured error path: n_{t+h±k} (and n_{t+h}).
+            self.params.sd_rate[i] = sd(r, 2.0 * nv / (4.0 * k * k));
+            self.params.sd_accel[i] = sd(a, 6.0 * nv / (k * k * k * k));
+        }
+    }
+}

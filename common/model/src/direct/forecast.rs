@@ -1,0 +1,182 @@
+//! [`DirectForecaster`]: the predictor half of the direct model. It keeps its own copy
+//! of the regressors (from samples ≤ K) and forms predictions for K + l with parameters
+//! estimated through K − 1, as the pipeline's predictor process does.
+//!
+//! Angle at horizon h: z_K + φ_Kᵀβ_h. Rate and acceleration: central differences of
+//! that predicted path across h ± k (k = the spec's stencil, clipped to h; the path at
+//! 0 is z_K) — the same as regressing the differenced targets. Limits: Gaussian
+//! quantiles (1.96, 0.674) of the published out-of-sample sd, as in the paper's
+//! eq. (18) but with an honest sd. The reliability horizon is the longest horizon whose
+//! 95 % half-width stays within the spec's tolerance at every shorter horizon.
+
+use super::params::{DirectFlags, DirectParams};
+use super::regressors::{Layout, Regressors};
+use super::rls::dot;
+use super::unwrap::{wrap_360, Unwrapper};
+use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED};
+
+const Z95: f64 = 1.959_963_984_540_054;
+const Z50: f64 = 0.674_489_750_196_081_7;
+
+/// One horizon's prediction of one channel.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DirectPrediction {
+    pub horizon_s: f64,
+    pub angle: f64,
+    pub rate: f64,
+    pub accel: f64,
+    pub sd: f64,
+    pub sd_rate: f64,
+    pub sd_accel: f64,
+    pub lo95: f64,
+    pub hi95: f64,
+    pub lo50: f64,
+    pub hi50: f64,
+    pub flags: u32,
+    /// Longest horizon (s) whose 95 % half-width is within tolerance (0: none).
+    pub reliable_s: f64,
+}
+
+pub struct DirectForecaster {
+    spec: DirectSpec,
+    n: usize,
+    unwrap: Unwrapper,
+    regs: Regressors,
+    steps: [usize; MAX_REPORTED],
+    horizons: [f64; MAX_REPORTED],
+    count: usize,
+    phi: [f64; MAX_REGRESSORS],
+    rejected: u64,
+}
+
+impl DirectForecaster {
+    /// A forecaster reporting `horizons_s` (each rounded to whole samples, 1..=steps −
+    /// stencil).
+    pub fn new(spec: &DirectSpec, horizons_s: &[f64]) -> Result<Self, DirectSpecError> {
+        spec.validate()?;
+        if horizons_s.is_empty() || horizons_s.len() > MAX_REPORTED {
+            return Err(DirectSpecError {
+                field: "horizons",
+                msg: format!("{} horizons, need 1..={MAX_REPORTED}", horizons_s.len()),
+            });
+        }
+        let layout = Layout::new(spec);
+        let mut f = DirectForecaster {
+            spec: *spec,
+            n: layout.count(),
+            unwrap: Unwrapper::default(),
+            regs: Regressors::new(layout),
+            steps: [0; MAX_REPORTED],
+            horizons: [0.0; MAX_REPORTED],
+            count: horizons_s.len(),
+            phi: [0.0; MAX_REGRESSORS],
+            rejected: 0,
+        };
+        let max = spec.steps - spec.stencil;
+        for (i, &h) in horizons_s.iter().enumerate() {
+            let l = (h / spec.dt).round();
+            if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
+                return Err(DirectSpecError {
+                    field: "horizons",
+                    msg: format!("{h} s is not 1..={max} samples of {} s", spec.dt),
+                });
+            }
+            f.steps[i] = l as usize;
+            f.horizons[i] = h;
+        }
+        Ok(f)
+    }
+
+    pub fn horizons(&self) -> &[f64] {
+        &self.horizons[..self.count]
+    }
+
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// Predicted path offset (from z_K) at step m, using the model or the hold.
+    #[inline]
+    fn path(&self, m: usize, params: &DirectParams, hold: bool) -> f64 {
+        if m == 0 || hold {
+            return 0.0;
+        }
+        dot(&params.beta[m - 1][..self.n], &self.phi[..self.n])
+    }
+
+    /// Takes sample K and writes predictions of K + l into `out[..horizons]`, using
+    /// `params` estimated through K − 1. Returns false (out untouched) for a rejected
+    /// (non-finite) sample.
+    pub fn step(
+        &mut self,
+        z_deg: f64,
+        params: &DirectParams,
+        out: &mut [DirectPrediction],
+    ) -> bool {
+        if !z_deg.is_finite() {
+            self.rejected += 1;
+            return false;
+        }
+        let z = if self.spec.circular {
+            self.unwrap.unwrap(z_deg)
+        } else {
+            z_deg
+        };
+        self.regs.push(z);
+        let ready = self.regs.ready() && params.n as usize == self.n;
+        if ready {
+            self.regs.fill(&mut self.phi);
+        }
+        let hold = !ready || params.uses_fallback();
+        let mut flags = params.flags;
+        if !ready {
+            flags |= DirectFlags::WARMING_UP;
+        }
+        let reliable = self.reliable_horizon(params);
+        let dt = self.spec.dt;
+        for (i, o) in out.iter_mut().take(self.count).enumerate() {
+            let h = self.steps[i];
+            let k = self.spec.stencil.min(h);
+            let kd = k as f64 * dt;
+            let (pm, p0, pp) = (
+                self.path(h - k, params, hold),
+                self.path(h, params, hold),
+                self.path(h + k, params, hold),
+            );
+            let mut angle = z + p0;
+            if self.spec.circular {
+                angle = wrap_360(angle);
+            }
+            let sd = params.sd_angle[h - 1];
+            *o = DirectPrediction {
+                horizon_s: self.horizons[i],
+                angle,
+                rate: (pp - pm) / (2.0 * kd),
+                accel: (pp - 2.0 * p0 + pm) / (kd * kd),
+                sd,
+                sd_rate: params.sd_rate[h - 1],
+                sd_accel: params.sd_accel[h - 1],
+                lo95: angle - Z95 * sd,
+                hi95: angle + Z95 * sd,
+                lo50: angle - Z50 * sd,
+                hi50: angle + Z50 * sd,
+                flags,
+                reliable_s: reliable,
+            };
+        }
+        true
+    }
+
+    fn reliable_horizon(&self, params: &DirectParams) -> f64 {
+        let max = (params.steps as usize).saturating_sub(self.spec.stencil);
+        let mut best = 0;
+        for h in 1..=max {
+            if Z95 * params.sd_angle[h - 1] <= self.spec.tolerance_deg {
+                best = h;
+            } else {
+                break;
+            }
+        }
+        best as f64 * self.spec.dt
+    }
+}

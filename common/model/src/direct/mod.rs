@@ -1,0 +1,48 @@
+//! The direct multi-horizon predictor (issue 5): the default model that replaces the
+//! paper's ARIMA(0,3,2) forecast when the best prediction the data allow is wanted.
+//!
+//! Why "direct": the paper forecasts l steps ahead by iterating a one-step model
+//! (eqs. 12–15), so every error in the one-step model compounds with the horizon and
+//! sensor noise, amplified ×20 by Δ³ (PAPER-NOTES), dominates. Here each whole-sample
+//! horizon h has its own linear regression of the target `z_{t+h} − z_t` on the same
+//! regressor vector φ_t (see [`regressors`]), estimated by RLS. The RLS gain depends only
+//! on φ, so one covariance recursion serves every horizon ([`rls`]); each horizon's
+//! coefficients are updated when its target arrives, h samples later ([`estimator`]).
+//!
+//! The regressors are the level, recent differences `z_t − z_{t−k}` (k = 1..7) and
+//! differences to *box averages* of the past out to ~28 s: averaging over each box keeps
+//! the narrow-band sea and averages the white sensor noise, which sparse point lags
+//! cannot do (measured: 1.3–2.4× the Wiener limit with point lags, ≤ 1.13× with boxes,
+//! see docs/skill.md).
+//!
+//! Rate and acceleration at horizon h are central differences of the predicted path
+//! across horizons h ± k; the limits come from honest a-priori (out-of-sample) residuals
+//! of each horizon minus the estimated white sensor noise; a fallback predictor (hold
+//! the last value) takes over, flagged, whenever the model does worse than it.
+
+pub mod channel;
+pub mod estimator;
+pub mod forecast;
+pub mod params;
+pub mod regressors;
+pub mod rls;
+pub mod spec;
+#[cfg(test)]
+mod tests;
+pub mod unwrap;
+
+pub use channel::DirectChannel;
+pub use estimator::{DirectCounters, DirectEstimator};
+pub use forecast::{DirectForecaster, DirectPrediction};
+pub use params::{DirectFlags, DirectParams};
+pub use spec::{DirectSpec, DirectSpecError};
+
+/// Most regressors φ may have (constant + level + dense differences + boxes).
+pub const MAX_REGRESSORS: usize = 48;
+/// Most whole-sample horizons the estimator keeps (3.2 s at 20 Hz, including the rate
+/// stencil's margin).
+pub const MAX_STEPS: usize = 64;
+/// Longest history any regressor looks back over, in samples.
+pub const MAX_SPAN: usize = 1024;
+/// Most horizons one forecaster reports (the pipeline's 10 fit easily).
+pub const MAX_REPORTED: usize = 16;

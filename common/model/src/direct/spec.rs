@@ -1,0 +1,145 @@
+//! [`DirectSpec`]: the knobs of the direct model, checked once so the per-sample paths
+//! never meet a bad value.
+
+use super::{MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
+
+/// A spec field outside its accepted range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DirectSpecError {
+    pub field: &'static str,
+    pub msg: String,
+}
+
+impl std::fmt::Display for DirectSpecError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "direct model: {}: {}", self.field, self.msg)
+    }
+}
+
+impl std::error::Error for DirectSpecError {}
+
+/// Configuration of one channel's direct model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectSpec {
+    /// Sampling interval Δt in seconds.
+    pub dt: f64,
+    /// Circular channel (yaw/heading): unwrapped, differences only, wrapped on output.
+    pub circular: bool,
+    /// Whole-sample horizons estimated: 1..=steps (max reported horizon + stencil).
+    pub steps: usize,
+    /// Half-width k (samples) of the central-difference stencil for rate/acceleration.
+    pub stencil: usize,
+    /// Dense differences z_t − z_{t−k}, k = 1..dense−1.
+    pub dense: usize,
+    /// Width growth factor of the box averages beyond the dense part.
+    pub box_growth: f64,
+    /// Width of the first box, samples.
+    pub box_first: usize,
+    /// How far back the boxes reach, seconds.
+    pub span_s: f64,
+    /// RLS forgetting factor λ (time constant Δt/(1−λ)).
+    pub forgetting: f64,
+    /// Time constant of the residual-variance averages, seconds.
+    pub residual_tau_s: f64,
+    /// Warm-up: predictions are flagged WARMING_UP for this long, seconds.
+    pub warmup_s: f64,
+    /// Tolerance (degrees) for the reliability horizon: the longest horizon whose 95 %
+    /// half-width stays below it.
+    pub tolerance_deg: f64,
+}
+
+impl DirectSpec {
+    /// The measured default (docs/skill.md) for sampling interval `dt`, reporting
+    /// horizons up to `max_horizon_s`.
+    pub fn default_for(dt: f64, circular: bool, max_horizon_s: f64) -> Self {
+        let stencil = 4usize;
+        let h = if dt > 0.0 && max_horizon_s.is_finite() {
+            (max_horizon_s / dt).round().max(1.0) as usize
+        } else {
+            1
+        };
+        DirectSpec {
+            dt,
+            circular,
+            steps: (h + stencil).min(MAX_STEPS),
+            stencil,
+            dense: 8,
+            box_growth: 1.12,
+            box_first: 2,
+            span_s: 28.0,
+            forgetting: 0.999,
+            residual_tau_s: 60.0,
+            warmup_s: 30.0,
+            tolerance_deg: 0.05,
+        }
+    }
+
+    /// Span of the regressors in samples.
+    pub fn span_samples(&self) -> usize {
+        ((self.span_s / self.dt).round() as usize).clamp(self.dense, MAX_SPAN - 1)
+    }
+
+    /// Checks every field; the error names it.
+    pub fn validate(&self) -> Result<(), DirectSpecError> {
+        let bad = |field: &'static str, msg: String| Err(DirectSpecError { field, msg });
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("dt", format!("{} s is not a positive interval", self.dt));
+        }
+        if !(2..=MAX_STEPS).contains(&self.steps) {
+            return bad("steps", format!("{} is not in 2..={MAX_STEPS}", self.steps));
+        }
+        if self.stencil == 0 || 2 * self.stencil > self.steps {
+            return bad(
+                "stencil",
+                format!("{} does not fit in {} steps", self.stencil, self.steps),
+            );
+        }
+        if !(2..=16).contains(&self.dense) {
+            return bad("dense", format!("{} is not in 2..=16", self.dense));
+        }
+        if !(self.box_growth.is_finite() && self.box_growth >= 1.0 && self.box_growth <= 4.0) {
+            return bad(
+                "box_growth",
+                format!("{} is not in [1, 4]", self.box_growth),
+            );
+        }
+        if self.box_first == 0 {
+            return bad("box_first", "must be at least 1".into());
+        }
+        if !(self.span_s.is_finite()
+            && self.span_s > 0.0
+            && self.span_s / self.dt < MAX_SPAN as f64)
+        {
+            return bad(
+                "span_s",
+                format!("{} s is not in (0, {} samples)", self.span_s, MAX_SPAN),
+            );
+        }
+        if !(self.forgetting > 0.9 && self.forgetting <= 1.0) {
+            return bad(
+                "forgetting",
+                format!("{} is not in (0.9, 1]", self.forgetting),
+            );
+        }
+        if !(self.residual_tau_s.is_finite() && self.residual_tau_s > self.dt) {
+            return bad(
+                "residual_tau_s",
+                format!("{} s is not longer than Δt", self.residual_tau_s),
+            );
+        }
+        if !(self.warmup_s.is_finite() && (0.0..=60.0).contains(&self.warmup_s)) {
+            return bad("warmup_s", format!("{} s is not in [0, 60]", self.warmup_s));
+        }
+        if !(self.tolerance_deg.is_finite() && self.tolerance_deg > 0.0) {
+            return bad(
+                "tolerance_deg",
+                format!("{} is not positive", self.tolerance_deg),
+            );
+        }
+        let n = super::regressors::Layout::new(self).count();
+        if n > MAX_REGRESSORS {
+            return bad("span_s", format!("{n} regressors exceed {MAX_REGRESSORS}"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,154 @@
+#![allow(clippy::needless_range_loop)] // index arithmetic k + l is the point here
+
+//! Behavioural tests of the whole direct channel: the paper's sine, degenerate inputs,
+//! a drifting and turning heading across north, and an AR(2) sea against its exact
+//! optimum. Each would fail if the model regressed (they compare against fixed
+//! physical tolerances, not against recorded outputs).
+
+use super::unwrap::wrap_pm180;
+use super::*;
+
+const DT: f64 = 0.05;
+
+fn channel(circular: bool, horizons: &[f64]) -> DirectChannel {
+    let spec = DirectSpec::default_for(DT, circular, 1.0);
+    DirectChannel::new(&spec, horizons).expect("default spec is valid")
+}
+
+/// Deterministic standard normal (xorshift + Box–Muller), no dependencies.
+struct Noise(u64);
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// The paper's §6 check: a 6 s sine predicted 0.5 s ahead essentially without error.
+#[test]
+fn six_second_sine_half_second_ahead() {
+    let amp = 5.0;
+    let w = std::f64::consts::TAU / 6.0;
+    let mut ch = channel(false, &[0.5]);
+    let l = 10;
+    let mut worst = [0.0f64; 3];
+    let n = 4000;
+    let mut preds = Vec::with_capacity(n);
+    for k in 0..n {
+        let p = ch.step(amp * (w * k as f64 * DT).sin())[0];
+        preds.push(p);
+    }
+    for k in 2000..n - l {
+        let t = (k + l) as f64 * DT;
+        let p = preds[k];
+        assert_eq!(p.flags, 0, "warm, no fallback at {k}");
+        worst[0] = worst[0].max((p.angle - amp * (w * t).sin()).abs());
+        worst[1] = worst[1].max((p.rate - amp * w * (w * t).cos()).abs());
+        worst[2] = worst[2].max((p.accel + amp * w * w * (w * t).sin()).abs());
+    }
+    assert!(worst[0] < 1e-3 * amp, "angle error {}", worst[0]);
+    // Central differences over ±4 samples: bias ω²(kΔt)²/6 ≈ 0.73 % of the rate amplitude.
+    assert!(worst[1] < 1e-2 * amp * w, "rate error {}", worst[1]);
+    assert!(worst[2] < 1e-2 * amp * w * w, "accel error {}", worst[2]);
+}
+
+/// Constants, steps, quantised data and NaN gaps: never a non-finite or runaway output.
+#[test]
+fn degenerate_inputs_never_diverge() {
+    let mut ch = channel(false, &[0.25, 1.0]);
+    let mut noise = Noise(7);
+    for k in 0..6000u64 {
+        let z = match k {
+            0..=999 => 2.5,
+            1000..=1999 => 7.5,
+            2000..=3999 => {
+                (3.0 * (0.9 * k as f64 * DT).sin() + 0.01 * noise.normal() / 0.01).round() * 0.01
+            }
+            _ if k % 50 == 0 => f64::NAN,
+            _ => 1.0 * (1.1 * k as f64 * DT).sin(),
+        };
+        for p in ch.step(z) {
+            assert!(
+                p.angle.is_finite() && p.rate.is_finite() && p.accel.is_finite(),
+                "{k}: {p:?}"
+            );
+            assert!(p.angle.abs() < 50.0, "runaway at {k}: {p:?}");
+        }
+    }
+    let c = ch.estimator().counters();
+    assert_eq!(c.rejected, 40);
+    assert_eq!(c.accepted, 6000 - 40);
+}
+
+/// A heading with a steady drift, a turn and sensor noise, crossing north: unbiased.
+#[test]
+fn drifting_turning_heading_is_unbiased() {
+    let mut ch = channel(true, &[0.5, 1.0]);
+    let mut noise = Noise(11);
+    let n = 8000;
+    let truth = |k: usize| {
+        let t = k as f64 * DT;
+        // 0.5 °/s drift, then a 2 °/s turn from 200 s, plus a 9 s yaw oscillation.
+        let turn = if t > 200.0 { 2.0 * (t - 200.0) } else { 0.0 };
+        350.0 + 0.5 * t + turn + 0.8 * (std::f64::consts::TAU * t / 9.0).sin()
+    };
+    let mut errs = Vec::new();
+    let mut preds = Vec::new();
+    for k in 0..n {
+        let z = (truth(k) + 0.005 * noise.normal()).rem_euclid(360.0);
+        preds.push(ch.step(z)[1]);
+    }
+    for k in 2000..n - 20 {
+        assert!((0.0..360.0).contains(&preds[k].angle));
+        // The onset of the turn is a change of regime: allow the 60 s adaptation.
+        if (3980..5200).contains(&k) {
+            continue;
+        }
+        errs.push(wrap_pm180(preds[k].angle - truth(k + 20)));
+    }
+    let mean = errs.iter().sum::<f64>() / errs.len() as f64;
+    let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+    assert!(mean.abs() < 0.01, "bias {mean}");
+    assert!(rms < 0.05, "rms {rms}");
+}
+
+/// An AR(2) sea with no sensor noise: the 0.5 s error against the exact optimum √V(l)
+/// from its ψ weights. Measured 1.067 (the cost of estimating ~40 coefficients with a
+/// 50 s memory); this guards against regressions, it is not the 1.05 target.
+#[test]
+fn ar2_sea_near_exact_optimum() {
+    // Roll-like resonance: poles r e^{±iω}, r = 0.995, period 8 s.
+    let (r, w) = (0.995f64, std::f64::consts::TAU * DT / 8.0);
+    let (a1, a2) = (2.0 * r * w.cos(), -r * r);
+    let l = 10;
+    let mut psi = vec![1.0, a1];
+    for j in 2..l {
+        psi.push(a1 * psi[j - 1] + a2 * psi[j - 2]);
+    }
+    let v: f64 = psi.iter().map(|p| p * p).sum::<f64>().sqrt() * 0.01;
+    let mut ch = channel(false, &[0.5]);
+    let mut noise = Noise(3);
+    let (mut x1, mut x2) = (0.0, 0.0);
+    let n = 14000;
+    let mut xs = Vec::with_capacity(n);
+    let mut preds = Vec::with_capacity(n);
+    for _ in 0..n {
+        let x = a1 * x1 + a2 * x2 + 0.01 * noise.normal();
+        x2 = x1;
+        x1 = x;
+        xs.push(x);
+        preds.push(ch.step(x)[0].angle);
+    }
+    let e: f64 = (4000..n - l)
+        .map(|k| (preds[k] - xs[k + l]).powi(2))
+        .sum::<f64>()
+        / (n - l - 4000) as f64;
+    let ratio = e.sqrt() / v;
+    assert!(ratio < 1.09, "ratio {ratio}");
+}
