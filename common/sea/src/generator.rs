@@ -1,0 +1,209 @@
+//! The streaming sea: one latent process per channel (plus a turn-rate process per
+//! heading), mixed into channels, with truth derivatives and sensor effects.
+//!
+//! Per sample: O(Σ L_c q_c²) work, no allocation, no I/O.
+
+use crate::config::SeaConfig;
+use crate::error::SeaError;
+use crate::latent::{LatentProcess, LatentReport};
+use crate::portable::Gaussian;
+use crate::MAX_CHANNELS;
+
+/// Noise-free angle (deg) and its exact time derivatives (deg/s, deg/s²); the derivatives
+/// are NaN for channels whose model has none (exponential, table, recorded).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Truth {
+    pub angle: f64,
+    pub rate: f64,
+    pub accel: f64,
+}
+
+/// One sample of every channel; entries beyond `channel_count()` are unused (zero).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SeaSample {
+    pub t: f64,
+    pub measured: [f64; MAX_CHANNELS],
+    pub truth: [Truth; MAX_CHANNELS],
+}
+
+/// What building the generator chose, per latent process.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BuildReport {
+    pub sea: String,
+    pub dt: f64,
+    pub latents: Vec<LatentReport>,
+}
+
+impl BuildReport {
+    /// Largest order L over all latents (the memory bound of the generator).
+    pub fn max_order(&self) -> usize {
+        self.latents.iter().map(|l| l.order).max().unwrap_or(0)
+    }
+}
+
+/// The heading's integrated component I(t) = ∫ u dt, advanced by the Hermite (corrected
+/// trapezoid) rule I_k = I_{k−1} + Δt/2 (u_{k−1} + u_k) + Δt²/12 (u′_{k−1} − u′_k), which
+/// is exact for cubic u and O(Δt⁵) per step otherwise.
+struct Heading {
+    course: f64,
+    drift: LatentProcess,
+    integral: f64,
+    prev: Option<[f64; 3]>,
+}
+
+struct Channel {
+    noise_sd: f64,
+    quantum: f64,
+    mean: f64,
+    heading: Option<Heading>,
+}
+
+pub struct SeaGenerator {
+    dt: f64,
+    k: u64,
+    names: Vec<String>,
+    channels: Vec<Channel>,
+    latents: Vec<LatentProcess>,
+    mixing: [[f64; MAX_CHANNELS]; MAX_CHANNELS],
+    measurement: Gaussian,
+    z: [[f64; 3]; MAX_CHANNELS],
+    report: BuildReport,
+}
+
+/// ChaCha stream of channel i's latent is 2i, of its turn-rate 2i + 1, of measurement
+/// noise this: channels never share random numbers, and adding one shifts no other.
+const MEASUREMENT_STREAM: u64 = 1 << 32;
+
+impl SeaGenerator {
+    pub fn new(cfg: &SeaConfig, seed: u64) -> Result<Self, SeaError> {
+        let n = cfg.channels.len();
+        let mut latents = Vec::with_capacity(n);
+        let mut channels = Vec::with_capacity(n);
+        let mut reports = Vec::new();
+        for (i, c) in cfg.channels.iter().enumerate() {
+            let key = format!("channel[{i}].correlation");
+            let lat = LatentProcess::build(
+                &c.name,
+                &key,
+                &c.correlation,
+                cfg.dt,
+                c.lag,
+                cfg.lag_tolerance,
+                cfg.max_lag,
+                Gaussian::new(seed, 2 * i as u64),
+            )?;
+            reports.push(lat.report().clone());
+            latents.push(lat);
+            let heading = match &c.heading {
+                None => None,
+                Some(h) => {
+                    let drift = LatentProcess::build(
+                        &format!("{}.drift", c.name),
+                        &format!("channel[{i}].heading.drift"),
+                        &h.drift,
+                        cfg.dt,
+                        None,
+                        cfg.lag_tolerance,
+                        cfg.max_lag,
+                        Gaussian::new(seed, 2 * i as u64 + 1),
+                    )?;
+                    reports.push(drift.report().clone());
+                    Some(Heading { course: h.course, drift, integral: 0.0, prev: None })
+                }
+            };
+            channels.push(Channel { noise_sd: c.noise_sd, quantum: c.quantum, mean: c.mean, heading });
+        }
+        let mut mixing = [[0.0; MAX_CHANNELS]; MAX_CHANNELS];
+        for i in 0..n {
+            mixing[i][..n].copy_from_slice(&cfg.mixing[i]);
+        }
+        Ok(SeaGenerator {
+            dt: cfg.dt,
+            k: 0,
+            names: cfg.channels.iter().map(|c| c.name.clone()).collect(),
+            channels,
+            latents,
+            mixing,
+            measurement: Gaussian::new(seed, MEASUREMENT_STREAM),
+            z: [[0.0; 3]; MAX_CHANNELS],
+            report: BuildReport { sea: cfg.name.clone(), dt: cfg.dt, latents: reports },
+        })
+    }
+
+    pub fn report(&self) -> &BuildReport {
+        &self.report
+    }
+
+    pub fn channels(&self) -> &[String] {
+        &self.names
+    }
+
+    pub fn channel_count(&self) -> usize {
+        self.names.len()
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Index of the next sample (0-based).
+    pub fn position(&self) -> u64 {
+        self.k
+    }
+
+    /// Writes sample k (t = k·Δt) into `out`. Allocation-free.
+    pub fn next(&mut self, out: &mut SeaSample) {
+        let n = self.names.len();
+        out.t = self.k as f64 * self.dt;
+        for (z, lat) in self.z.iter_mut().zip(self.latents.iter_mut()) {
+            *z = lat.next();
+        }
+        for i in 0..n {
+            let mut x = [0.0; 3];
+            for (j, z) in self.z.iter().enumerate().take(n) {
+                let m = self.mixing[i][j];
+                if m != 0.0 {
+                    for d in 0..3 {
+                        x[d] += m * z[d];
+                    }
+                }
+            }
+            let ch = &mut self.channels[i];
+            let mut truth = Truth { angle: x[0] + ch.mean, rate: x[1], accel: x[2] };
+            if let Some(h) = ch.heading.as_mut() {
+                let u = h.drift.next();
+                if let Some(p) = h.prev {
+                    let dt = self.dt;
+                    h.integral += 0.5 * dt * (p[0] + u[0]) + dt * dt / 12.0 * (p[1] - u[1]);
+                }
+                h.prev = Some(u);
+                truth.angle = wrap360(truth.angle + h.course + h.integral);
+                truth.rate += u[0];
+                truth.accel += u[1];
+            }
+            let mut m = truth.angle;
+            if ch.noise_sd > 0.0 {
+                m += ch.noise_sd * self.measurement.next();
+            }
+            if ch.quantum > 0.0 {
+                m = (m / ch.quantum).round() * ch.quantum;
+            }
+            if ch.heading.is_some() {
+                m = wrap360(m);
+            }
+            out.truth[i] = truth;
+            out.measured[i] = m;
+        }
+        self.k += 1;
+    }
+}
+
+/// Wraps to [0, 360) (`rem_euclid` can round up to exactly 360 for tiny negatives).
+pub fn wrap360(a: f64) -> f64 {
+    let w = a.rem_euclid(360.0);
+    if w >= 360.0 {
+        0.0
+    } else {
+        w
+    }
+}

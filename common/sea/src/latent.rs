@@ -1,0 +1,280 @@
+//! One latent stationary process: the lag table of its joint (x, x′, x″) covariance, the
+//! diagonal correction, and the sequential generator — exact start-up through the
+//! growing-order recursion, then the frozen order-L filter (a stationary VAR(L)).
+
+use crate::correlation::Correlation;
+use crate::error::SeaError;
+use crate::levinson::{PdLoss, Whittle};
+use crate::portable::Gaussian;
+
+/// Largest relative diagonal correction accepted for model-defined correlations (a white
+/// noise of 1 % of the standard deviation); beyond it the model is rejected.
+pub const MAX_CORRECTION_MODEL: f64 = 1e-4;
+/// Largest relative correction for user tables: a table that needs more is not a
+/// correlation (non-positive-definite), and is reported as such.
+pub const MAX_CORRECTION_TABLE: f64 = 1e-9;
+/// Refinement steps of the correction (bisection in log ε within one decade).
+const BISECTION_STEPS: usize = 4;
+
+/// What the build of one latent process found, for `-v` and the limits JSON.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LatentReport {
+    /// `roll`, or `yaw.drift` for a heading's turn-rate process.
+    pub name: String,
+    /// 3 for (x, x′, x″), 1 for angle-only models.
+    pub components: usize,
+    /// L, the order of the streaming filter (lags kept).
+    pub order: usize,
+    /// ε of the paper's diagonal correction, Γ(0) ← Γ(0) + ε·diag Γ(0) (0 if none needed).
+    pub correction: f64,
+    /// Order at which the uncorrected recursion lost positive definiteness, if it did.
+    pub lost_pd_at: Option<usize>,
+}
+
+/// Standardised Γ(0..=order) of the latent: entry (m, n) of Γ(s) is
+/// (−1)ⁿ R⁽ᵐ⁺ⁿ⁾(s·Δt) / (sd_m sd_n). Returns the table and sd.
+pub fn standardised_gamma(corr: &Correlation, dt: f64, order: usize) -> (Vec<f64>, [f64; 3]) {
+    let q = corr.components();
+    let table = corr.lag_table(0.0, dt, order + 1);
+    let var = [table[0][0], -table[0][2], table[0][4]];
+    let mut sd = [1.0; 3];
+    for m in 0..q {
+        sd[m] = var[m].sqrt();
+    }
+    let mut g = vec![0.0; (order + 1) * q * q];
+    for (s, r) in table.iter().enumerate() {
+        for m in 0..q {
+            for n in 0..q {
+                let sign = if n % 2 == 1 { -1.0 } else { 1.0 };
+                g[s * q * q + m * q + n] = sign * r[m + n] / (sd[m] * sd[n]);
+            }
+        }
+    }
+    (g, sd)
+}
+
+fn corrected(gamma: &[f64], q: usize, eps: f64) -> Vec<f64> {
+    let mut g = gamma.to_vec();
+    for m in 0..q {
+        g[m * q + m] += eps;
+    }
+    g
+}
+
+fn run_recursion(gamma: &[f64], q: usize, order: usize, eps: f64) -> Result<(), PdLoss> {
+    let mut w = Whittle::new(corrected(gamma, q, eps), q, order)?;
+    while w.order() < order {
+        w.advance()?;
+    }
+    Ok(())
+}
+
+/// The smallest ε (to within a factor 10^(1/16)) for which the recursion runs to `order`:
+/// the paper's remedy for the loss of positive definiteness (§5), i.e. adding a white
+/// noise of variance ε·Var to every component.
+pub fn find_correction(
+    gamma: &[f64],
+    q: usize,
+    order: usize,
+    max: f64,
+) -> Result<(f64, Option<PdLoss>), PdLoss> {
+    let first = match run_recursion(gamma, q, order, 0.0) {
+        Ok(()) => return Ok((0.0, None)),
+        Err(loss) => loss,
+    };
+    let mut hi = 1e-14;
+    while run_recursion(gamma, q, order, hi).is_err() {
+        hi *= 10.0;
+        if hi > max * 1.000_001 {
+            return Err(first);
+        }
+    }
+    let mut lo = hi / 10.0;
+    for _ in 0..BISECTION_STEPS {
+        let mid = (lo * hi).sqrt();
+        if run_recursion(gamma, q, order, mid).is_ok() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok((hi, Some(first)))
+}
+
+/// The generator of one latent process. After construction `next` never allocates.
+pub struct LatentProcess {
+    q: usize,
+    order: usize,
+    sd: [f64; 3],
+    whittle: Whittle,
+    /// q rows × (L·q): row r, entry i·q + c is Φ_{L, L−i}[r][c] (oldest sample first).
+    coef: Vec<f64>,
+    factor: Vec<f64>,
+    /// Doubled ring of the last L samples (standardised), so the window is contiguous.
+    hist: Vec<f64>,
+    head: usize,
+    count: u64,
+    noise: Gaussian,
+    v: [f64; 3],
+    report: LatentReport,
+}
+
+impl LatentProcess {
+    /// `lag`: the order L if given, else the lag beyond which the correlation is below
+    /// `tolerance` (capped at `cap`). `key` names the configuration entry in errors.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        name: &str,
+        key: &str,
+        corr: &Correlation,
+        dt: f64,
+        lag: Option<usize>,
+        tolerance: f64,
+        cap: usize,
+        noise: Gaussian,
+    ) -> Result<Self, SeaError> {
+        let q = corr.components();
+        let order = lag.unwrap_or_else(|| corr.negligible_lag(dt, tolerance, cap)).max(1);
+        let (gamma, sd) = standardised_gamma(corr, dt, order);
+        let max = if matches!(corr, Correlation::Table { .. }) {
+            MAX_CORRECTION_TABLE
+        } else {
+            MAX_CORRECTION_MODEL
+        };
+        let (eps, lost) = find_correction(&gamma, q, order, max).map_err(|loss| {
+            SeaError::NotPositiveDefinite {
+                key: key.to_string(),
+                message: format!(
+                    "the recursion loses it at lag {} (pivot {:e}) and a diagonal correction of {max:e} × variance does not restore it",
+                    loss.order, loss.pivot
+                ),
+            }
+        })?;
+        if eps > 0.0 {
+            tracing::info!(latent = name, correction = eps, lost_at = lost.map(|l| l.order), "diagonal correction applied");
+        }
+        let whittle = Whittle::new(corrected(&gamma, q, eps), q, order)
+            .map_err(|_| SeaError::config(key, "variance must be positive"))?;
+        Ok(LatentProcess {
+            q,
+            order,
+            sd,
+            factor: whittle.innovation_factor().to_vec(),
+            whittle,
+            coef: vec![0.0; q * order * q],
+            hist: vec![0.0; 2 * order * q],
+            head: 0,
+            count: 0,
+            noise,
+            v: [0.0; 3],
+            report: LatentReport {
+                name: name.to_string(),
+                components: q,
+                order,
+                correction: eps,
+                lost_pd_at: lost.map(|l| l.order),
+            },
+        })
+    }
+
+    pub fn report(&self) -> &LatentReport {
+        &self.report
+    }
+
+    /// The next sample (x, x′, x″) in physical units; x′, x″ are NaN for angle-only models.
+    /// Sample k < L uses the order-k filter (so the sequence is exactly stationary from the
+    /// first sample: X = A V of eq. (23)); from k = L on the frozen order-L filter.
+    pub fn next(&mut self) -> [f64; 3] {
+        let q = self.q;
+        for v in self.v.iter_mut().take(q) {
+            *v = self.noise.next();
+        }
+        let mut z = [0.0; 3];
+        let k = self.count as usize;
+        if k < self.order {
+            let phi = self.whittle.forward();
+            for j in 1..=k {
+                let blk = &phi[(j - 1) * q * q..j * q * q];
+                let past = &self.hist[(k - j) * q..(k - j + 1) * q];
+                for r in 0..q {
+                    for c in 0..q {
+                        z[r] += blk[r * q + c] * past[c];
+                    }
+                }
+            }
+            let l = self.whittle.innovation_factor();
+            for r in 0..q {
+                for c in 0..=r {
+                    z[r] += l[r * q + c] * self.v[c];
+                }
+            }
+        } else {
+            let w = self.order * q;
+            let window = &self.hist[self.head * q..self.head * q + w];
+            for (r, zr) in z.iter_mut().enumerate().take(q) {
+                *zr = dot(&self.coef[r * w..(r + 1) * w], window);
+                for c in 0..=r {
+                    *zr += self.factor[r * q + c] * self.v[c];
+                }
+            }
+        }
+        // push into the doubled ring
+        let w = self.order * q;
+        let pos = self.head * q;
+        self.hist[pos..pos + q].copy_from_slice(&z[..q]);
+        self.hist[pos + w..pos + w + q].copy_from_slice(&z[..q]);
+        self.head = (self.head + 1) % self.order;
+        self.count += 1;
+        if k < self.order {
+            if k + 1 < self.order {
+                // the recursion succeeded to this order in `build`, with the same numbers
+                let _ = self.whittle.advance();
+            } else {
+                self.freeze();
+            }
+        }
+        let mut out = [f64::NAN; 3];
+        for m in 0..q {
+            out[m] = z[m] * self.sd[m];
+        }
+        out
+    }
+
+    /// Takes the order-L filter: called once, when sample L − 1 is out.
+    fn freeze(&mut self) {
+        let (q, l) = (self.q, self.order);
+        let _ = self.whittle.advance();
+        let phi = self.whittle.forward();
+        let w = l * q;
+        for r in 0..q {
+            for i in 0..l {
+                let blk = &phi[(l - i - 1) * q * q..(l - i) * q * q]; // Φ_{L, L−i}
+                for c in 0..q {
+                    self.coef[r * w + i * q + c] = blk[r * q + c];
+                }
+            }
+        }
+        self.factor.copy_from_slice(self.whittle.innovation_factor());
+    }
+}
+
+/// Dot product with four fixed accumulators: vectorisable, and the summation order does
+/// not depend on the CPU's vector width (same bytes everywhere).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let ca = a.chunks_exact(4);
+    let cb = b.chunks_exact(4);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}

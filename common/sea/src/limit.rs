@@ -1,0 +1,191 @@
+//! The theoretical prediction limit: the minimum mean-square error of the best linear
+//! predictor (Wiener–Kolmogorov, finite past) of a channel's angle, rate and acceleration
+//! at t_K + h from its own noisy samples y_K, y_{K−1}, …, y_{K−n+1}.
+//!
+//! With y = x + e (e white, variance σ_e² = noise_sd² + quantum²/12, the usual uniform
+//! model of rounding), the predictor a solves the Toeplitz system Γ a = c,
+//! Γ_{st} = R((s−t)Δt) + σ_e² δ_st, c_s = Cov(x⁽ᵐ⁾(t_K+h), y_{K−s}) = R⁽ᵐ⁾(h + sΔt),
+//! and the error is MSE = Var x⁽ᵐ⁾ − cᵀ Γ⁻¹ c, with Var x⁽ᵐ⁾ = R(0), −R″(0), R⁗(0).
+//! Γ is solved by Levinson's algorithm (Golub & Van Loan, Alg. 4.7.2) in O(n²).
+//!
+//! The channel's correlation is Σ_j M_ij² R_j (latents are independent). For a heading,
+//! the limit is that of its stationary wave-induced part alone: the integrated turn rate
+//! has no finite variance, so the limit means "the error that remains even if the course
+//! and drift were known exactly" — a lower bound for any heading predictor.
+
+use crate::config::SeaConfig;
+use crate::correlation::{Correlation, DERIVATIVES};
+use crate::error::SeaError;
+use crate::levinson::PIVOT_FLOOR;
+use crate::MAX_CHANNELS;
+
+/// Fewest past samples used, however short the correlation.
+pub const MIN_PAST: usize = 400;
+
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct WienerLimit {
+    pub horizon_s: f64,
+    /// Root minimum mean-square errors (deg, deg/s, deg/s²); rate and accel are NaN for
+    /// channels without derivatives.
+    pub angle_rms: f64,
+    pub rate_rms: f64,
+    pub accel_rms: f64,
+    /// Past samples the predictor uses (n).
+    pub past_samples: usize,
+    /// The angle's root MSE with only the n/2 most recent samples: if it is close to
+    /// `angle_rms`, n is long enough.
+    pub angle_rms_half_past: f64,
+    /// Relative diagonal correction needed for Γ to stay numerically positive definite
+    /// (noise-free smooth channels), 0 if none.
+    pub correction: f64,
+}
+
+/// See the module documentation. `channel` indexes `cfg.channels`.
+pub fn prediction_limit(cfg: &SeaConfig, channel: usize, horizon_s: f64) -> Result<WienerLimit, SeaError> {
+    let n_ch = cfg.channels.len();
+    if channel >= n_ch || channel >= MAX_CHANNELS {
+        return Err(SeaError::config("channel", format!("index {channel} out of range (sea has {n_ch})")));
+    }
+    if !(horizon_s >= 0.0 && horizon_s.is_finite()) {
+        return Err(SeaError::config("horizon", format!("must be ≥ 0 s (got {horizon_s})")));
+    }
+    let dt = cfg.dt;
+    let parts: Vec<(f64, &Correlation, Option<usize>)> = (0..n_ch)
+        .filter(|&j| cfg.mixing[channel][j] != 0.0)
+        .map(|j| (cfg.mixing[channel][j], &cfg.channels[j].correlation, cfg.channels[j].lag))
+        .collect();
+    let smooth = parts.iter().all(|(_, c, _)| c.is_smooth());
+    let steps = horizon_s / dt;
+    if !smooth && (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
+        return Err(SeaError::config(
+            "horizon",
+            format!("{horizon_s} s is not a whole number of samples, and this channel's model is defined only at the sample instants"),
+        ));
+    }
+    let order = parts
+        .iter()
+        .map(|(_, c, lag)| lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag)))
+        .max()
+        .unwrap_or(1);
+    let n = (2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING);
+    let mut at_lags = vec![[0.0; DERIVATIVES]; n];
+    let mut at_horizon = vec![[0.0; DERIVATIVES]; n];
+    for (m, corr, _) in &parts {
+        let w = m * m;
+        for (acc, r) in at_lags.iter_mut().zip(corr.lag_table(0.0, dt, n)) {
+            for k in 0..DERIVATIVES {
+                acc[k] += w * r[k];
+            }
+        }
+        for (acc, r) in at_horizon.iter_mut().zip(corr.lag_table(horizon_s, dt, n)) {
+            for k in 0..DERIVATIVES {
+                acc[k] += w * r[k];
+            }
+        }
+    }
+    let spec = &cfg.channels[channel];
+    let noise = spec.noise_sd * spec.noise_sd + spec.quantum * spec.quantum / 12.0;
+    let var0 = at_lags[0][0];
+    let targets = if smooth {
+        [var0, -at_lags[0][2], at_lags[0][4]]
+    } else {
+        [var0, f64::NAN, f64::NAN]
+    };
+    let rhs: [Vec<f64>; 3] = [0, 1, 2].map(|m| at_horizon.iter().map(|r| r[m]).collect());
+    let r: Vec<f64> = at_lags.iter().map(|r| r[0]).collect();
+    let solve = |eps: f64| levinson_quadratic_forms(&r, noise + eps * var0, &rhs, smooth);
+    let (eps, forms) = match solve(0.0) {
+        Ok(f) => (0.0, f),
+        Err(()) => {
+            let mut eps = 1e-14;
+            loop {
+                if let Ok(f) = solve(eps) {
+                    break (eps, f);
+                }
+                eps *= 10.0;
+                if eps > 1e-4 {
+                    return Err(SeaError::NotPositiveDefinite {
+                        key: format!("channel[{channel}].correlation"),
+                        message: "the Toeplitz matrix of the samples stays singular".into(),
+                    });
+                }
+            }
+        }
+    };
+    let rms = |m: usize, q: f64| (targets[m] - q).max(0.0).sqrt();
+    Ok(WienerLimit {
+        horizon_s,
+        angle_rms: rms(0, forms.full[0]),
+        rate_rms: if smooth { rms(1, forms.full[1]) } else { f64::NAN },
+        accel_rms: if smooth { rms(2, forms.full[2]) } else { f64::NAN },
+        past_samples: n,
+        angle_rms_half_past: rms(0, forms.half_angle),
+        correction: eps,
+    })
+}
+
+struct Forms {
+    full: [f64; 3],
+    half_angle: f64,
+}
+
+/// cᵀ Γ⁻¹ c for up to three right-hand sides, Γ = toeplitz(r) + white·I, by Levinson's
+/// algorithm on the normalised matrix. Err if a prediction-error variance drops to the
+/// positive-definiteness floor.
+fn levinson_quadratic_forms(r: &[f64], white: f64, rhs: &[Vec<f64>; 3], all: bool) -> Result<Forms, ()> {
+    let n = r.len();
+    let r0 = r[0] + white;
+    let rho: Vec<f64> = r.iter().map(|v| v / r0).collect(); // rho[0] = r[0]/r0, unused
+    let nr = if all { 3 } else { 1 };
+    let mut x = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut v = vec![0.0; n];
+    let mut y = vec![0.0; n];
+    let mut z = vec![0.0; n];
+    for m in 0..nr {
+        x[m][0] = rhs[m][0] / r0;
+    }
+    if n == 1 {
+        let full = [0, 1, 2].map(|m| if m < nr { rhs[m][0] * x[m][0] } else { 0.0 });
+        return Ok(Forms { full, half_angle: full[0] });
+    }
+    y[0] = -rho[1];
+    let mut alpha = -rho[1];
+    let mut beta = 1.0;
+    let mut half_angle = 0.0;
+    for k in 1..n {
+        beta *= 1.0 - alpha * alpha;
+        if !(beta > PIVOT_FLOOR) {
+            return Err(());
+        }
+        for m in 0..nr {
+            let xm = &mut x[m];
+            let mut s = rhs[m][k] / r0;
+            for i in 0..k {
+                s -= rho[i + 1] * xm[k - 1 - i];
+            }
+            let mu = s / beta;
+            for i in 0..k {
+                v[i] = xm[i] + mu * y[k - 1 - i];
+            }
+            xm[..k].copy_from_slice(&v[..k]);
+            xm[k] = mu;
+        }
+        if k + 1 == n / 2 {
+            half_angle = (0..=k).map(|i| rhs[0][i] * x[0][i]).sum();
+        }
+        if k < n - 1 {
+            let mut s = rho[k + 1];
+            for i in 0..k {
+                s += rho[i + 1] * y[k - 1 - i];
+            }
+            alpha = -s / beta;
+            for i in 0..k {
+                z[i] = y[i] + alpha * y[k - 1 - i];
+            }
+            y[..k].copy_from_slice(&z[..k]);
+            y[k] = alpha;
+        }
+    }
+    let full = [0, 1, 2].map(|m| if m < nr { (0..n).map(|i| rhs[m][i] * x[m][i]).sum() } else { 0.0 });
+    Ok(Forms { full, half_angle })
+}
