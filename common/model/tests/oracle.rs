@@ -8,6 +8,7 @@
 
 use serde_json::Value;
 use std::path::PathBuf;
+use swellcast_model::order::fit_ar;
 use swellcast_model::{
     forecast_variance, psi_weights, ArRls, Estimator, Forecaster, ModelParams, ModelSpec,
     Prediction,
@@ -79,11 +80,10 @@ fn autoreg_case(name: &str, order: usize) -> (Vec<f64>, Vec<f64>, usize, Option<
 const RLS_CASES: [&str; 3] = ["ar4", "sea_roll", "sea_pitch"];
 const RLS_ORDER: usize = 5;
 
-/// r² = 1e8 / mean(W²). The covariance-form RLS trades two errors: the ridge bias of
-/// P₀ = r²I falls as 1/r², the round-off of the first updates (P shrinks from r² to
-/// ~(XᵀX)⁻¹ by cancellation) grows as r². Measured on these fixtures (‖Δα‖∞/‖α‖∞):
-/// 1e6 → ~9e-9, 1e8 → 7e-11..1.1e-9, 1e10 → 2.7e-9..4.8e-8, 1e12 → ≥ 6e-7.
-const P0_SCALE: f64 = 1e8;
+/// Explicit prior r² = 1e10 / mean(W²). P₀ = r²I is a ridge penalty 1/r², so the bias
+/// falls as 1/r²; measured with the information-form start of `ArRls` (‖Δα‖∞/‖α‖∞):
+/// 1e6 → ~1e-8, 1e8 → ~1e-10, 1e10 → ~1e-12, default prior → ~4e-15.
+const P0_SCALE: f64 = 1e10;
 
 fn mean_square(w: &[f64]) -> f64 {
     w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64
@@ -108,11 +108,25 @@ fn rls_converges_to_autoreg_ols() {
     }
 }
 
-/// The same with the estimator's default prior (`p0: None`, r² = P0_RELATIVE / mean ω²).
-/// Fails today: P0_RELATIVE = 1e10 is past the round-off knee (errors 1.2e-8..4.8e-8);
-/// 1e8 would pass. Reported to the model engineer; un-ignore when P0_RELATIVE changes.
+/// "After a few hundred samples": RLS after the first 300 W against the batch OLS of the
+/// same 300 (`order::fit_ar`, itself checked against `AutoReg` in `oracle_order.rs`).
 #[test]
-#[ignore = "P0_RELATIVE = 1e10 gives 1.2e-8..4.8e-8 > 1e-8; 1e8 would pass (see docs/oracles.md)"]
+fn rls_equals_batch_ols_after_300_samples() {
+    for name in RLS_CASES {
+        let (_, w, _, _) = autoreg_case(name, RLS_ORDER);
+        let w = &w[..300];
+        let ols = fit_ar(w, RLS_ORDER).expect("batch fit").alpha;
+        let mut rls = ArRls::new(RLS_ORDER, 1.0, None).expect("rls");
+        for &x in w {
+            rls.update(x);
+        }
+        let err = vec_rel_err(rls.alpha(), &ols);
+        assert!(err < 1e-8, "{name}: after 300 samples rel err {err:e}");
+    }
+}
+
+/// The same with the estimator's default prior (`p0: None`, r² = P0_RELATIVE / mean ω²).
+#[test]
 fn rls_default_prior_converges_to_autoreg_ols() {
     for name in RLS_CASES {
         let (ols, w, _, _) = autoreg_case(name, RLS_ORDER);
