@@ -4,7 +4,7 @@
 use crate::error::ModelError;
 use crate::estimator::{Estimator, EstimatorCounters};
 use crate::forecast::{Forecaster, ForecasterCounters, Prediction};
-use crate::params::ModelParams;
+use crate::params::{ModelParams, ParamFlags};
 use crate::spec::ModelSpec;
 use crate::MAX_HORIZONS;
 
@@ -17,6 +17,7 @@ pub struct ChannelModel {
     params: ModelParams,
     out: [Prediction; MAX_HORIZONS],
     n: usize,
+    warm: bool,
 }
 
 impl ChannelModel {
@@ -27,6 +28,7 @@ impl ChannelModel {
             params: ModelParams::empty(spec.ar_order, spec.ma_order),
             out: [Prediction::default(); MAX_HORIZONS],
             n: horizons_s.len(),
+            warm: false,
         })
     }
 
@@ -35,13 +37,16 @@ impl ChannelModel {
     pub fn step(&mut self, z_deg: f64) -> &[Prediction] {
         self.forecaster
             .step(z_deg, &self.params, &mut self.out[..self.n]);
+        self.warm = self.params.flags & ParamFlags::WARMING_UP == 0;
         self.params = *self.estimator.update(z_deg);
         &self.out[..self.n]
     }
 
-    /// True once the warm-up (a fixed sample count, ≤ 30 s) is over.
+    /// True once the warm-up (a fixed sample count, ≤ 30 s) is over for the predictions
+    /// last returned, i.e. they were made with an estimate past warm-up (no WARMING_UP
+    /// flag): from the sample after the estimator's warm-up count on.
     pub fn is_warm(&self) -> bool {
-        self.estimator.is_warm()
+        self.warm
     }
 
     /// The estimate through the last sample.

@@ -13,12 +13,17 @@
 
 use crate::diff::{diff_coefficients, wrap_360, Unwrapper};
 use crate::error::ModelError;
+use crate::invert::{is_invertible, repair_invertibility, Repair};
 use crate::params::{ModelParams, ParamFlags};
 use crate::poly::{forecast_path, polynomial_first_node, EventualPolynomial};
 use crate::psi::PsiRecursion;
 use crate::quantile::{two_sided_z, Z50, Z95};
 use crate::spec::ModelSpec;
 use crate::{MAX_HORIZONS, MAX_MA_ORDER};
+
+/// An innovation â_K larger than this (degrees) cannot come from attitude data: the
+/// one-step filter is restarted (â history cleared) and the event counted.
+pub const INNOVATION_LIMIT_DEG: f64 = 1e6;
 
 /// Longest horizon in samples: V(l) costs O(l) per sample, so it is bounded.
 pub const MAX_HORIZON_STEPS: usize = 100_000;
@@ -80,6 +85,8 @@ pub struct ForecasterCounters {
     pub rejected: u64,
     /// Non-finite forecasts: the filter's innovations were cleared and θ = 0 used.
     pub resets: u64,
+    /// Samples whose θ (as received) was not invertible and was repaired here.
+    pub repairs: u64,
 }
 
 /// Longest forecast path computed by recursion: max(p, q).
@@ -105,6 +112,11 @@ pub struct Forecaster {
     /// ẑ_{K}(1), the next sample's one-step forecast; `None` before the first sample.
     one_step: Option<f64>,
     last: [Prediction; MAX_HORIZONS],
+    /// The last non-invertible θ received and its repair, so a θ that stays bad costs
+    /// one root finding, not one per sample.
+    bad_theta: [f64; MAX_MA_ORDER],
+    fixed_theta: [f64; MAX_MA_ORDER],
+    fixed_zeroed: bool,
     counters: ForecasterCounters,
 }
 
@@ -128,6 +140,9 @@ impl Forecaster {
             a: [0.0; MAX_MA_ORDER],
             one_step: None,
             last: [Prediction::default(); MAX_HORIZONS],
+            bad_theta: [f64::NAN; MAX_MA_ORDER],
+            fixed_theta: [0.0; MAX_MA_ORDER],
+            fixed_zeroed: false,
             counters: ForecasterCounters::default(),
         };
         for (i, &h) in horizons_s.iter().enumerate() {
@@ -177,18 +192,34 @@ impl Forecaster {
         }
         let z = self.unwrap.unwrap(z_deg);
         // Eq. (12): â_K = z_K − ẑ_{K−1}(1); before the first sample the past is z_0.
-        let a_k = match self.one_step {
+        let mut a_k = match self.one_step {
             Some(f) => z - f,
             None => {
                 self.z = [z; 3];
                 0.0
             }
         };
+        let mut restarted = false;
+        if !(a_k.abs() <= INNOVATION_LIMIT_DEG) {
+            // A corrupted sample (or its aftermath): through a filter whose slowest mode
+            // decays as 0.999ᵏ it would spoil forecasts for ~10⁵ samples. Restart it.
+            self.counters.resets += 1;
+            tracing::warn!(
+                resets = self.counters.resets,
+                "forecaster: innovation {a_k:e}° beyond {INNOVATION_LIMIT_DEG:e}°, filter restarted"
+            );
+            self.a.fill(0.0);
+            a_k = 0.0;
+            restarted = true;
+        }
         self.z = [z, self.z[0], self.z[1]];
         self.a.copy_within(0..MAX_MA_ORDER - 1, 1);
         self.a[0] = a_k;
 
         let mut flags = params.flags;
+        if restarted {
+            flags |= ParamFlags::RESET;
+        }
         let mut theta_buf = [0.0; MAX_MA_ORDER];
         let q = params.theta().len();
         theta_buf[..q].copy_from_slice(params.theta());
@@ -197,6 +228,22 @@ impl Forecaster {
             theta_buf.fill(0.0);
             sigma_a = 0.0;
             flags |= ParamFlags::FALLBACK;
+        }
+        if !is_invertible(&theta_buf[..q]) {
+            // The estimator publishes repaired θ; this guards any other source (fixed
+            // parameters, a corrupted message): eq. (19) must never run unstable.
+            if theta_buf[..q] != self.bad_theta[..q] {
+                self.bad_theta = theta_buf;
+                self.fixed_theta = theta_buf;
+                self.fixed_zeroed =
+                    repair_invertibility(&mut self.fixed_theta[..q]) == Repair::Zeroed;
+            }
+            if self.fixed_zeroed {
+                flags |= ParamFlags::FALLBACK;
+            }
+            theta_buf = self.fixed_theta;
+            self.counters.repairs += 1;
+            flags |= ParamFlags::REPAIRED;
         }
         let theta = &theta_buf[..q];
 
