@@ -4,7 +4,7 @@
 //! forms (eq. 9, σ_a by eq. 10) as in the paper's tables; and the real-time RLS estimate
 //! after the whole file against the batch one. Definitions: docs/fit.md.
 //!
-//! The file is read whole (this is an offline command; memory is 8 bytes per sample and
+//! The file is read whole (this is an offline command; memory is 16 bytes per sample and
 //! channel). Any bad line ends the command with exit 2 and a `FILE:LINE: message` error:
 //! an order selection on silently patched data would be worse than none.
 
