@@ -10,6 +10,7 @@
 
 pub mod channel;
 pub mod diff;
+pub mod direct;
 pub mod error;
 pub mod estimator;
 pub mod forecast;

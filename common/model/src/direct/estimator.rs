@@ -16,6 +16,7 @@
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::{dot, SharedGain};
+use super::stencil;
 use super::unwrap::Unwrapper;
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_STEPS};
 
@@ -30,6 +31,8 @@ const QUICK_TAU_S: f64 = 3.0;
 /// Fall back when the model's recent error variance exceeds the hold's by this factor;
 /// return when it is below the hold's again (hysteresis, so the choice does not chatter).
 const FALLBACK_RATIO: f64 = 2.0;
+/// Seconds of model predictions before the model's error statistics start.
+const SETTLE_S: f64 = 10.0;
 
 /// Counters of what the estimator did with its input.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -138,7 +141,10 @@ impl DirectEstimator {
             d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
-            warmup: (layout.span as u64 + spec.steps as u64).max(warm),
+            // The model's error statistics restart when it is warm (see `check`), so the
+            // RLS gets SETTLE_S of data beyond the regressors' span before that.
+            warmup: (layout.span as u64 + spec.steps as u64 + (SETTLE_S / spec.dt) as u64)
+                .max(warm),
             t: 0,
             scratch: [0.0; MAX_REGRESSORS],
         })
@@ -154,6 +160,16 @@ impl DirectEstimator {
 
     pub fn params(&self) -> &DirectParams {
         &self.params
+    }
+
+    /// Raw (noise included) out-of-sample error variance of the model at step h.
+    pub fn model_error_var(&self, h: usize) -> f64 {
+        self.model_var[h - 1].mean
+    }
+
+    /// The out-of-sample prediction of z_{s+h} − z_s recorded for origin s (if still held).
+    pub fn recorded_prediction(&self, s: u64, h: usize) -> f64 {
+        self.pred[(s % RING as u64) as usize][h - 1]
     }
 
     pub fn counters(&self) -> DirectCounters {
@@ -206,7 +222,7 @@ impl DirectEstimator {
             self.hold[s][h] = y;
             self.model_var[h - 1].push(e_oos * e_oos);
             self.hold_var[h - 1].push(y * y);
-            if h == self.steps - self.stencil {
+            if h == self.steps - 2 * self.stencil {
                 self.quick_model.push(e_oos * e_oos);
                 self.quick_hold.push(y * y);
             }
@@ -261,14 +277,13 @@ impl DirectEstimator {
 
     fn derivative_errors(&mut self, s: usize) {
         let dt = self.spec.dt;
-        for h in 1..=self.steps - self.stencil {
-            let k = self.stencil.min(h);
-            let kd = k as f64 * dt;
+        for h in 1..=self.steps - 2 * self.stencil {
+            let (r, a) = stencil::taps(h, stencil::half_step(h, self.stencil), dt);
             let (e, y) = (&self.err[s], &self.hold[s]);
-            let er = (e[h + k] - e[h - k]) / (2.0 * kd);
-            let ea = (e[h + k] - 2.0 * e[h] + e[h - k]) / (kd * kd);
-            let yr = (y[h + k] - y[h - k]) / (2.0 * kd);
-            let ya = (y[h + k] - 2.0 * y[h] + y[h - k]) / (kd * kd);
+            let er = stencil::apply(&r, |m| e[m]);
+            let ea = stencil::apply(&a, |m| e[m]);
+            let yr = stencil::apply(&r, |m| y[m]);
+            let ya = stencil::apply(&a, |m| y[m]);
             self.model_rate[h - 1].push(er * er);
             self.model_accel[h - 1].push(ea * ea);
             self.hold_rate[h - 1].push(yr * yr);
@@ -279,7 +294,7 @@ impl DirectEstimator {
     /// The model's own checks: finite numbers, no divergence against the hold, and the
     /// model beating the hold at the longest horizon; otherwise fall back, flagged.
     fn check(&mut self, finite: bool) {
-        let h = self.steps - self.stencil - 1;
+        let h = self.steps - 2 * self.stencil - 1;
         let (m, hold) = (self.model_var[h].mean, self.hold_var[h].mean);
         let diverged = self.model_var[h].weight > 0.5 && m > DIVERGED * hold.max(f64::MIN_POSITIVE);
         if !finite || !m.is_finite() || diverged {
@@ -300,6 +315,18 @@ impl DirectEstimator {
             return;
         }
         let warming = self.t < self.warmup;
+        if self.t == self.warmup {
+            // The errors of the first, unconverged predictions (hold-sized) would
+            // otherwise inflate the limits for minutes: restart the model's statistics.
+            for v in self
+                .model_var
+                .iter_mut()
+                .chain(self.model_rate.iter_mut())
+                .chain(self.model_accel.iter_mut())
+            {
+                *v = Ewma::new(v.alpha);
+            }
+        }
         let (qm, qh) = (self.quick_model.mean, self.quick_hold.mean);
         let was = self.params.flags & DirectFlags::FALLBACK != 0;
         let limit = if was { qh } else { FALLBACK_RATIO * qh };
@@ -333,7 +360,7 @@ impl DirectEstimator {
             } else {
                 (self.model_var[i], self.model_rate[i], self.model_accel[i])
             };
-            let k = self.stencil.min(h) as f64 * dt;
+            let (tr, ta) = stencil::taps(h, stencil::half_step(h, self.stencil), dt);
             let sd = |e: Ewma, noise: f64| {
                 if e.weight > 0.0 {
                     clean(e.mean, noise)
@@ -343,8 +370,8 @@ impl DirectEstimator {
             };
             self.params.sd_angle[i] = sd(v, nv);
             // Noise in the measured error path: n_{t+h±k} (and n_{t+h}).
-            self.params.sd_rate[i] = sd(r, 2.0 * nv / (4.0 * k * k));
-            self.params.sd_accel[i] = sd(a, 6.0 * nv / (k * k * k * k));
+            self.params.sd_rate[i] = sd(r, stencil::noise_gain(&tr) * nv);
+            self.params.sd_accel[i] = sd(a, stencil::noise_gain(&ta) * nv);
         }
     }
 }

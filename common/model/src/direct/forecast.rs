@@ -3,7 +3,7 @@
 //! estimated through K − 1, as the pipeline's predictor process does.
 //!
 //! Angle at horizon h: z_K + φ_Kᵀβ_h. Rate and acceleration: central differences of
-//! that predicted path across h ± k (k = the spec's stencil, clipped to h; the path at
+//! that predicted path, five-point stencils across h ± k, h ± 2k ([`super::stencil`]; the path at
 //! 0 is z_K) — the same as regressing the differenced targets. Limits: Gaussian
 //! quantiles (1.96, 0.674) of the published out-of-sample sd, as in the paper's
 //! eq. (18) but with an honest sd. The reliability horizon is the longest horizon whose
@@ -12,6 +12,7 @@
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::dot;
+use super::stencil;
 use super::unwrap::{wrap_360, Unwrapper};
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED};
 
@@ -72,7 +73,7 @@ impl DirectForecaster {
             phi: [0.0; MAX_REGRESSORS],
             rejected: 0,
         };
-        let max = spec.steps - spec.stencil;
+        let max = spec.steps - 2 * spec.stencil;
         for (i, &h) in horizons_s.iter().enumerate() {
             let l = (h / spec.dt).round();
             if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
@@ -136,13 +137,10 @@ impl DirectForecaster {
         let dt = self.spec.dt;
         for (i, o) in out.iter_mut().take(self.count).enumerate() {
             let h = self.steps[i];
-            let k = self.spec.stencil.min(h);
-            let kd = k as f64 * dt;
-            let (pm, p0, pp) = (
-                self.path(h - k, params, hold),
-                self.path(h, params, hold),
-                self.path(h + k, params, hold),
-            );
+            let (tr, ta) = stencil::taps(h, stencil::half_step(h, self.spec.stencil), dt);
+            let p0 = self.path(h, params, hold);
+            let rate = stencil::apply(&tr, |m| self.path(m, params, hold));
+            let accel = stencil::apply(&ta, |m| self.path(m, params, hold));
             let mut angle = z + p0;
             if self.spec.circular {
                 angle = wrap_360(angle);
@@ -151,8 +149,8 @@ impl DirectForecaster {
             *o = DirectPrediction {
                 horizon_s: self.horizons[i],
                 angle,
-                rate: (pp - pm) / (2.0 * kd),
-                accel: (pp - 2.0 * p0 + pm) / (kd * kd),
+                rate,
+                accel,
                 sd,
                 sd_rate: params.sd_rate[h - 1],
                 sd_accel: params.sd_accel[h - 1],
@@ -168,7 +166,7 @@ impl DirectForecaster {
     }
 
     fn reliable_horizon(&self, params: &DirectParams) -> f64 {
-        let max = (params.steps as usize).saturating_sub(self.spec.stencil);
+        let max = (params.steps as usize).saturating_sub(2 * self.spec.stencil);
         let mut best = 0;
         for h in 1..=max {
             if Z95 * params.sd_angle[h - 1] <= self.spec.tolerance_deg {

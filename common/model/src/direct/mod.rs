@@ -27,6 +27,7 @@ pub mod params;
 pub mod regressors;
 pub mod rls;
 pub mod spec;
+pub mod stencil;
 #[cfg(test)]
 mod tests;
 pub mod unwrap;

@@ -25,9 +25,10 @@ pub struct DirectSpec {
     pub dt: f64,
     /// Circular channel (yaw/heading): unwrapped, differences only, wrapped on output.
     pub circular: bool,
-    /// Whole-sample horizons estimated: 1..=steps (max reported horizon + stencil).
+    /// Whole-sample horizons estimated: 1..=steps (max reported horizon + 2·stencil).
     pub steps: usize,
-    /// Half-width k (samples) of the central-difference stencil for rate/acceleration.
+    /// Half-step k (samples) of the five-point stencil for rate/acceleration
+    /// ([`super::stencil`]).
     pub stencil: usize,
     /// Dense differences z_t − z_{t−k}, k = 1..dense−1.
     pub dense: usize,
@@ -52,7 +53,7 @@ impl DirectSpec {
     /// The measured default (docs/skill.md) for sampling interval `dt`, reporting
     /// horizons up to `max_horizon_s`.
     pub fn default_for(dt: f64, circular: bool, max_horizon_s: f64) -> Self {
-        let stencil = 4usize;
+        let stencil = 2usize;
         let h = if dt > 0.0 && max_horizon_s.is_finite() {
             (max_horizon_s / dt).round().max(1.0) as usize
         } else {
@@ -61,7 +62,7 @@ impl DirectSpec {
         DirectSpec {
             dt,
             circular,
-            steps: (h + stencil).min(MAX_STEPS),
+            steps: (h + 2 * stencil).min(MAX_STEPS),
             stencil,
             dense: 8,
             box_growth: 1.12,
@@ -88,7 +89,7 @@ impl DirectSpec {
         if !(2..=MAX_STEPS).contains(&self.steps) {
             return bad("steps", format!("{} is not in 2..={MAX_STEPS}", self.steps));
         }
-        if self.stencil == 0 || 2 * self.stencil > self.steps {
+        if self.stencil == 0 || 4 * self.stencil > self.steps {
             return bad(
                 "stencil",
                 format!("{} does not fit in {} steps", self.stencil, self.steps),
