@@ -54,6 +54,8 @@ struct Heading {
 struct Channel {
     noise_sd: f64,
     quantum: f64,
+    /// 1/quantum when it is a whole number (steps like 0.001, 0.0005).
+    per_unit: Option<f64>,
     mean: f64,
     heading: Option<Heading>,
 }
@@ -111,7 +113,10 @@ impl SeaGenerator {
                     Some(Heading { course: h.course, drift, integral: 0.0, prev: None })
                 }
             };
-            channels.push(Channel { noise_sd: c.noise_sd, quantum: c.quantum, mean: c.mean, heading });
+            let per_unit = (c.quantum > 0.0)
+                .then(|| (1.0 / c.quantum).round())
+                .filter(|inv| (inv * c.quantum - 1.0).abs() < 1e-12);
+            channels.push(Channel { noise_sd: c.noise_sd, quantum: c.quantum, per_unit, mean: c.mean, heading });
         }
         let mut mixing = [[0.0; MAX_CHANNELS]; MAX_CHANNELS];
         for i in 0..n {
@@ -186,7 +191,13 @@ impl SeaGenerator {
                 m += ch.noise_sd * self.measurement.next();
             }
             if ch.quantum > 0.0 {
-                m = (m / ch.quantum).round() * ch.quantum;
+                // k/(1/q) when 1/q is a whole number prints as the decimal step (0.0215),
+                // k·q would print 0.021500000000000002
+                let k = (m / ch.quantum).round();
+                m = match ch.per_unit {
+                    Some(inv) => k / inv,
+                    None => k * ch.quantum,
+                };
             }
             if ch.heading.is_some() {
                 m = wrap360(m);

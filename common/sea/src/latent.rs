@@ -211,10 +211,17 @@ impl LatentProcess {
         } else {
             let w = self.order * q;
             let window = &self.hist[self.head * q..self.head * q + w];
-            for (r, zr) in z.iter_mut().enumerate().take(q) {
-                *zr = dot(&self.coef[r * w..(r + 1) * w], window);
+            if q == 3 {
+                let d = dot3(&self.coef[..w], &self.coef[w..2 * w], &self.coef[2 * w..3 * w], window);
+                z.copy_from_slice(&d);
+            } else {
+                for (r, zr) in z.iter_mut().enumerate().take(q) {
+                    *zr = dot(&self.coef[r * w..(r + 1) * w], window);
+                }
+            }
+            for r in 0..q {
                 for c in 0..=r {
-                    *zr += self.factor[r * q + c] * self.v[c];
+                    z[r] += self.factor[r * q + c] * self.v[c];
                 }
             }
         }
@@ -277,4 +284,32 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         s += x * y;
     }
     s
+}
+
+/// Three dot products against the same window in one pass (the window is read once), with
+/// the same fixed four-accumulator summation order as [`dot`].
+#[inline]
+fn dot3(a: &[f64], b: &[f64], c: &[f64], x: &[f64]) -> [f64; 3] {
+    let n = x.len() / 4 * 4;
+    let (mut sa, mut sb, mut sc) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+    let (a4, b4, c4, x4) = (&a[..n], &b[..n], &c[..n], &x[..n]);
+    for i in (0..n).step_by(4) {
+        let (xa, aa, bb, cc) = (&x4[i..i + 4], &a4[i..i + 4], &b4[i..i + 4], &c4[i..i + 4]);
+        for k in 0..4 {
+            sa[k] += aa[k] * xa[k];
+            sb[k] += bb[k] * xa[k];
+            sc[k] += cc[k] * xa[k];
+        }
+    }
+    let mut out = [
+        (sa[0] + sa[1]) + (sa[2] + sa[3]),
+        (sb[0] + sb[1]) + (sb[2] + sb[3]),
+        (sc[0] + sc[1]) + (sc[2] + sc[3]),
+    ];
+    for i in n..x.len() {
+        out[0] += a[i] * x[i];
+        out[1] += b[i] * x[i];
+        out[2] += c[i] * x[i];
+    }
+    out
 }

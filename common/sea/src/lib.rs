@@ -31,4 +31,4 @@ pub use correlation::Correlation;
 pub use error::SeaError;
 pub use generator::{wrap360, BuildReport, SeaGenerator, SeaSample, Truth};
 pub use latent::LatentReport;
-pub use limit::{prediction_limit, WienerLimit};
+pub use limit::{prediction_limit, prediction_limit_with_past, WienerLimit};

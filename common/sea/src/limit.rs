@@ -40,8 +40,19 @@ pub struct WienerLimit {
     pub correction: f64,
 }
 
-/// See the module documentation. `channel` indexes `cfg.channels`.
+/// See the module documentation. `channel` indexes `cfg.channels`. The past is
+/// n = max(2L, [`MIN_PAST`]) samples, L the longest order among the channel's latents.
 pub fn prediction_limit(cfg: &SeaConfig, channel: usize, horizon_s: f64) -> Result<WienerLimit, SeaError> {
+    prediction_limit_with_past(cfg, channel, horizon_s, None)
+}
+
+/// [`prediction_limit`] with an explicit number of past samples.
+pub fn prediction_limit_with_past(
+    cfg: &SeaConfig,
+    channel: usize,
+    horizon_s: f64,
+    past: Option<usize>,
+) -> Result<WienerLimit, SeaError> {
     let n_ch = cfg.channels.len();
     if channel >= n_ch || channel >= MAX_CHANNELS {
         return Err(SeaError::config("channel", format!("index {channel} out of range (sea has {n_ch})")));
@@ -67,7 +78,7 @@ pub fn prediction_limit(cfg: &SeaConfig, channel: usize, horizon_s: f64) -> Resu
         .map(|(_, c, lag)| lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag)))
         .max()
         .unwrap_or(1);
-    let n = (2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING);
+    let n = past.unwrap_or((2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING)).max(1);
     let mut at_lags = vec![[0.0; DERIVATIVES]; n];
     let mut at_horizon = vec![[0.0; DERIVATIVES]; n];
     for (m, corr, _) in &parts {

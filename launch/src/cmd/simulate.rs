@@ -1,12 +1,112 @@
-//! `swellcast simulate` (not built yet).
+//! `swellcast simulate`: write a simulated sea (paper §5) as a `swellcast predict` input
+//! file, optionally the noise-free truth with exact rates and accelerations, and the
+//! theoretical prediction limits. See docs/simulate.md.
 
 use crate::error::{CliError, CliResult};
+use std::path::PathBuf;
+use swellcast_csv::{SeriesWriter, TruthWriter};
+use swellcast_sea::{prediction_limit, SeaConfig, SeaError, SeaGenerator, SeaSample};
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// A preset (`calm`, `moderate`, `rough`) or the path of a SEA.toml.
+    #[arg(long, default_value = "moderate")]
+    pub sea: String,
+    /// Seconds of sea to generate (samples = duration / dt, rounded).
+    #[arg(long)]
+    pub duration: f64,
+    /// Seed of the ChaCha20 streams: the same seed gives the same bytes on every machine.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Measured series, `t,<channel>…` in degrees (the `swellcast predict` input format).
+    #[arg(long)]
+    pub output: PathBuf,
+    /// Noise-free truth, `t,channel,angle,rate,accel`.
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+    /// Prediction limits (JSON) at the horizons of `--horizon`, with the build report.
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    /// Horizons (s) for `--limits`, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.25,0.5,1.0")]
+    pub horizon: Vec<f64>,
+    /// Print the build report (order L and diagonal correction per latent) on stderr.
+    #[arg(short, long)]
+    pub verbose: bool,
+}
 
-pub fn run(_args: Args) -> CliResult {
-    Err(CliError::runtime(
-        "`swellcast simulate` is not implemented yet",
-    ))
+fn sea_error(e: SeaError) -> CliError {
+    CliError::input(format!("sea: {e}"))
+}
+
+pub fn run(args: Args) -> CliResult {
+    if !(args.duration > 0.0 && args.duration.is_finite()) {
+        return Err(CliError::input(format!("--duration must be positive (got {})", args.duration)));
+    }
+    if args.horizon.iter().any(|h| !(*h >= 0.0 && h.is_finite())) {
+        return Err(CliError::input("--horizon values must be ≥ 0 seconds"));
+    }
+    let cfg = SeaConfig::load(&args.sea).map_err(sea_error)?;
+    let samples = (args.duration / cfg.dt).round();
+    if samples < 1.0 || samples > 1e10 {
+        return Err(CliError::input(format!("--duration {} s gives {samples} samples at dt = {} s", args.duration, cfg.dt)));
+    }
+    let mut generator = SeaGenerator::new(&cfg, args.seed).map_err(sea_error)?;
+    let report = generator.report().clone();
+    if args.verbose {
+        for l in &report.latents {
+            eprintln!(
+                "swellcast simulate: sea {} latent {}: order L = {} lags ({} s), components {}, diagonal correction {:e}{}",
+                report.sea,
+                l.name,
+                l.order,
+                l.order as f64 * cfg.dt,
+                l.components,
+                l.correction,
+                l.lost_pd_at.map(|k| format!(" (positive definiteness lost at lag {k})")).unwrap_or_default()
+            );
+        }
+    }
+    let owned: Vec<String> = generator.channels().to_vec();
+    let names: Vec<&str> = owned.iter().map(String::as_str).collect();
+    let n = names.len();
+    let io = |what: &str, p: &PathBuf, e: std::io::Error| CliError::runtime(format!("{what} {}: {e}", p.display()));
+    let mut series = SeriesWriter::create(&args.output, &names).map_err(|e| io("cannot create", &args.output, e))?;
+    let mut truth = match &args.truth {
+        Some(p) => Some(TruthWriter::create(p).map_err(|e| io("cannot create", p, e))?),
+        None => None,
+    };
+    let mut s = SeaSample::default();
+    for _ in 0..samples as u64 {
+        generator.next(&mut s);
+        series.write(s.t, &s.measured[..n]).map_err(|e| io("cannot write", &args.output, e))?;
+        if let (Some(w), Some(p)) = (truth.as_mut(), args.truth.as_ref()) {
+            for (i, name) in names.iter().enumerate() {
+                let t = s.truth[i];
+                w.write(s.t, name, t.angle, t.rate, t.accel).map_err(|e| io("cannot write", p, e))?;
+            }
+        }
+    }
+    if let Some(p) = &args.limits {
+        let mut limits = Vec::new();
+        for (i, name) in names.iter().enumerate() {
+            for &h in &args.horizon {
+                let l = prediction_limit(&cfg, i, h).map_err(sea_error)?;
+                limits.push(serde_json::json!({ "channel": name, "limit": l }));
+            }
+        }
+        let doc = serde_json::json!({
+            "sea": report.sea, "dt": cfg.dt, "seed": args.seed, "samples": samples as u64,
+            "build": report, "limits": limits,
+        });
+        let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::runtime(e.to_string()))?;
+        let tmp = p.with_extension("json.tmp");
+        std::fs::write(&tmp, text + "\n").map_err(|e| io("cannot write", p, e))?;
+        std::fs::rename(&tmp, p).map_err(|e| io("cannot write", p, e))?;
+    }
+    series.finish().map_err(|e| io("cannot finish", &args.output, e))?;
+    if let (Some(w), Some(p)) = (truth, args.truth.as_ref()) {
+        w.finish().map_err(|e| io("cannot finish", p, e))?;
+    }
+    Ok(())
 }
