@@ -49,6 +49,11 @@ impl ChannelModel {
         self.warm
     }
 
+    /// The predictions the last [`ChannelModel::step`] returned.
+    pub fn predictions(&self) -> &[Prediction] {
+        &self.out[..self.n]
+    }
+
     /// The estimate through the last sample.
     pub fn params(&self) -> &ModelParams {
         &self.params
