@@ -1,12 +1,292 @@
-//! `swellcast skill` (not built yet).
+//! `swellcast skill`: score prediction models against the noise-free truth and the
+//! Wiener limit (issue 5; docs/skill.md).
+//!
+//! Simulates the sea with truth (swellcast-sea), runs each model on every channel
+//! exactly as `swellcast predict` would (same library types, same order: predict from
+//! sample K with parameters through K − 1, then update), and compares each prediction
+//! of K + l with the truth at K + l. The Wiener limit is the sea's own best linear
+//! predictor from noisy samples (`prediction_limit`); for a heading it is the limit of
+//! the wave-induced part alone (a lower bound). The paper model is always scored, as
+//! the baseline.
+
+mod runner;
+mod score;
 
 use crate::error::{CliError, CliResult};
+use runner::{Runner, Scored, MODELS};
+use score::{Row, Score};
+use swellcast_csv::is_circular;
+use swellcast_model::MAX_HORIZONS;
+use swellcast_sea::{prediction_limit, SeaConfig, SeaGenerator, SeaSample};
 
+/// Score models on a simulated sea (see docs/skill.md).
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+#[command(after_long_help = AFTER_HELP)]
+pub struct Args {
+    /// Sea: a preset name (calm, moderate, rough) or a SEA.toml path.
+    #[arg(long, value_name = "SEA")]
+    pub sea: String,
+    /// Simulated time in seconds (scoring starts after --skip).
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub duration: f64,
+    /// Seed of the simulation.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// Horizons in seconds, comma-separated (at most 16).
+    #[arg(long, value_name = "H[,H…]", default_value = "0.25,0.5,1.0")]
+    pub horizon: String,
+    /// Model to score besides the paper baseline: `direct`, `paper`, or `all`.
+    #[arg(long, value_name = "NAME", default_value = "all")]
+    pub model: String,
+    /// Only these channels (comma-separated names); default all.
+    #[arg(long, value_name = "C[,C…]")]
+    pub channel: Option<String>,
+    /// Seconds at the start that are not scored (warm-up and convergence).
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    pub skip: f64,
+    /// Print JSON (one array of rows) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Print a Markdown table (for docs/skill-table.md) instead of the plain table.
+    #[arg(long, conflicts_with = "json")]
+    pub markdown: bool,
+}
 
-pub fn run(_args: Args) -> CliResult {
-    Err(CliError::runtime(
-        "`swellcast skill` is not implemented yet",
-    ))
+const AFTER_HELP: &str = "\
+Columns: RMSE of angle (deg), rate (deg/s) and acceleration (deg/s²) against the
+noise-free truth; the Wiener limit of each (the best linear predictor from the noisy
+past); ratio = RMSE / limit; cov95/cov50 = share of outcomes inside the 95 %/50 %
+limits; fb = share of predictions made by the model's safe fallback.
+
+Example:
+  swellcast skill --sea moderate --duration 600 --seed 1 --horizon 0.25,0.5,1.0";
+
+pub fn run(args: Args) -> CliResult {
+    let horizons = parse_horizons(&args.horizon)?;
+    let models = parse_models(&args.model)?;
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        return Err(CliError::input(format!(
+            "--duration: {} is not a positive number of seconds",
+            args.duration
+        )));
+    }
+    if !(args.skip.is_finite() && args.skip >= 0.0 && args.skip < args.duration) {
+        return Err(CliError::input(format!(
+            "--skip: {} is not in [0, duration)",
+            args.skip
+        )));
+    }
+    let cfg = SeaConfig::load(&args.sea).map_err(|e| CliError::input(format!("--sea: {e}")))?;
+    let channels = select_channels(&cfg, args.channel.as_deref())?;
+    let rows = simulate_and_score(
+        &cfg,
+        args.seed,
+        args.duration,
+        args.skip,
+        &horizons,
+        &models,
+        &channels,
+    )?;
+    if args.json {
+        let s =
+            serde_json::to_string_pretty(&rows).map_err(|e| CliError::runtime(e.to_string()))?;
+        println!("{s}");
+    } else if args.markdown {
+        print!("{}", markdown(&cfg.name, args.seed, args.duration, &rows));
+    } else {
+        print!("{}", table(&rows));
+    }
+    Ok(())
+}
+
+fn parse_horizons(s: &str) -> Result<Vec<f64>, CliError> {
+    let mut out = Vec::new();
+    for part in s.split(',') {
+        let h: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| CliError::input(format!("--horizon: `{part}` is not a number")))?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(CliError::input(format!(
+                "--horizon: {h} is not a positive horizon"
+            )));
+        }
+        out.push(h);
+    }
+    if out.len() > MAX_HORIZONS {
+        return Err(CliError::input(format!(
+            "--horizon: {} horizons, at most {MAX_HORIZONS}",
+            out.len()
+        )));
+    }
+    Ok(out)
+}
+
+/// The paper baseline first, then the requested models.
+fn parse_models(s: &str) -> Result<Vec<&'static str>, CliError> {
+    let mut out = vec!["paper"];
+    for part in s.split(',').map(str::trim) {
+        if part.eq_ignore_ascii_case("all") {
+            out.extend(MODELS.iter().filter(|m| **m != "paper"));
+            continue;
+        }
+        let m = MODELS
+            .iter()
+            .find(|m| m.eq_ignore_ascii_case(part))
+            .ok_or_else(|| {
+                CliError::input(format!(
+                    "--model: unknown model `{part}` (have {}, all)",
+                    MODELS.join(", ")
+                ))
+            })?;
+        if !out.contains(m) {
+            out.push(m);
+        }
+    }
+    Ok(out)
+}
+
+fn select_channels(cfg: &SeaConfig, filter: Option<&str>) -> Result<Vec<usize>, CliError> {
+    match filter {
+        None => Ok((0..cfg.channels.len()).collect()),
+        Some(list) => list
+            .split(',')
+            .map(|c| {
+                cfg.channel_index(c.trim()).ok_or_else(|| {
+                    CliError::input(format!("--channel: the sea has no channel `{}`", c.trim()))
+                })
+            })
+            .collect(),
+    }
+}
+
+/// Error of a prediction of a circular channel, in (−180, 180].
+fn angle_error(pred: f64, truth: f64, circular: bool) -> f64 {
+    let e = pred - truth;
+    if circular {
+        (e + 180.0).rem_euclid(360.0) - 180.0
+    } else {
+        e
+    }
+}
+
+fn simulate_and_score(
+    cfg: &SeaConfig,
+    seed: u64,
+    duration: f64,
+    skip: f64,
+    horizons: &[f64],
+    models: &[&'static str],
+    channels: &[usize],
+) -> Result<Vec<Row>, CliError> {
+    let dt = cfg.dt;
+    let steps: Vec<usize> = horizons
+        .iter()
+        .map(|h| ((h / dt).round() as usize).max(1))
+        .collect();
+    let ring = steps.iter().copied().max().unwrap_or(1) + 1;
+    let mut gen =
+        SeaGenerator::new(cfg, seed).map_err(|e| CliError::input(format!("--sea: {e}")))?;
+    let names: Vec<String> = gen.channels().to_vec();
+    let circular: Vec<bool> = names.iter().map(|n| is_circular(n)).collect();
+
+    // runners[m][c], predictions ring[m][c][slot], scores[m][c][h]
+    let mut runners = Vec::new();
+    for m in models {
+        let mut per = Vec::new();
+        for &c in channels {
+            per.push(Runner::new(m, dt, circular[c], horizons).map_err(CliError::input)?);
+        }
+        runners.push(per);
+    }
+    let mut ring_buf =
+        vec![vec![vec![[Scored::default(); MAX_HORIZONS]; ring]; channels.len()]; models.len()];
+    let mut scores =
+        vec![vec![vec![Score::default(); horizons.len()]; channels.len()]; models.len()];
+
+    let n = (duration / dt).round() as u64;
+    let first = (skip / dt).round() as u64;
+    let mut sample = SeaSample::default();
+    for k in 0..n {
+        gen.next(&mut sample);
+        let slot = (k as usize) % ring;
+        for (mi, per) in runners.iter_mut().enumerate() {
+            for (ci, runner) in per.iter_mut().enumerate() {
+                let c = channels[ci];
+                // Score the predictions made l samples ago for this sample.
+                for (hi, &l) in steps.iter().enumerate() {
+                    if k < first + l as u64 {
+                        continue;
+                    }
+                    let p = ring_buf[mi][ci][(k as usize - l) % ring][hi];
+                    if !p.warm {
+                        continue;
+                    }
+                    let truth = sample.truth[c];
+                    let e = angle_error(p.angle, truth.angle, circular[c]);
+                    scores[mi][ci][hi].add(
+                        e,
+                        p.rate - truth.rate,
+                        p.accel - truth.accel,
+                        p.half95,
+                        p.half50,
+                        p.fallback,
+                    );
+                }
+                runner.step(sample.measured[c], &mut ring_buf[mi][ci][slot]);
+            }
+        }
+    }
+
+    let mut rows = Vec::new();
+    for &c in channels {
+        let ci = channels.iter().position(|&x| x == c).unwrap_or(0);
+        for (hi, &h) in horizons.iter().enumerate() {
+            let lim = prediction_limit(cfg, c, steps[hi] as f64 * dt).map_err(|e| {
+                CliError::runtime(format!("Wiener limit of {} at {h} s: {e}", names[c]))
+            })?;
+            let limit = [lim.angle_rms, lim.rate_rms, lim.accel_rms];
+            for (mi, m) in models.iter().enumerate() {
+                rows.push(scores[mi][ci][hi].row(m, &names[c], h, limit));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+fn table(rows: &[Row]) -> String {
+    let mut s = format!(
+        "{:<8} {:<15} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5}\n",
+        "model", "channel", "h_s", "rmse_ang", "rmse_rate", "rmse_acc", "lim_ang", "lim_rate", "lim_acc",
+        "r_ang", "r_rate", "r_acc", "cov95", "cov50", "fb"
+    );
+    for r in rows {
+        s += &format!(
+            "{:<8} {:<15} {:>5} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>5.2}\n",
+            r.model, r.channel, r.horizon_s, r.rmse[0], r.rmse[1], r.rmse[2], r.limit[0], r.limit[1],
+            r.limit[2], r.ratio[0], r.ratio[1], r.ratio[2], r.cover95, r.cover50, r.fallback
+        );
+    }
+    s
+}
+
+fn markdown(sea: &str, seed: u64, duration: f64, rows: &[Row]) -> String {
+    let mut s = format!("\n### {sea} (seed {seed}, {duration} s)\n\n");
+    s += "| model | channel | h (s) | angle / limit | rate / limit | accel / limit | cov95 | cov50 | fallback |\n";
+    s += "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} |\n",
+            r.model,
+            r.channel,
+            r.horizon_s,
+            r.ratio[0],
+            r.ratio[1],
+            r.ratio[2],
+            r.cover95,
+            r.cover50,
+            r.fallback
+        );
+    }
+    s
 }

@@ -1,0 +1,82 @@
+//! One channel's model, as `swellcast predict` runs it, behind one interface so the
+//! harness can score every model on the same samples.
+
+use swellcast_model::direct::{DirectChannel, DirectFlags, DirectSpec};
+use swellcast_model::{ChannelModel, ModelSpec, MAX_HORIZONS};
+
+/// Models the harness knows, by command-line name. `paper` is always scored.
+pub const MODELS: &[&str] = &["paper", "direct"];
+
+/// One horizon's prediction reduced to what is scored.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Scored {
+    pub angle: f64,
+    pub rate: f64,
+    pub accel: f64,
+    pub half95: f64,
+    pub half50: f64,
+    /// Predictions made past the model's warm-up.
+    pub warm: bool,
+    /// The model's safe fallback made this prediction.
+    pub fallback: bool,
+}
+
+pub enum Runner {
+    Paper(Box<ChannelModel>),
+    Direct(Box<DirectChannel>),
+}
+
+impl Runner {
+    pub fn new(model: &str, dt: f64, circular: bool, horizons: &[f64]) -> Result<Self, String> {
+        let max_h = horizons.iter().cloned().fold(0.0, f64::max);
+        match model {
+            "paper" => ChannelModel::new(&ModelSpec::paper(dt, circular), horizons)
+                .map(|m| Runner::Paper(Box::new(m)))
+                .map_err(|e| e.to_string()),
+            "direct" => DirectChannel::new(&DirectSpec::default_for(dt, circular, max_h), horizons)
+                .map(|m| Runner::Direct(Box::new(m)))
+                .map_err(|e| e.to_string()),
+            other => Err(format!(
+                "unknown model `{other}` (have {})",
+                MODELS.join(", ")
+            )),
+        }
+    }
+
+    /// Steps the model with sample K and writes its predictions into `out`.
+    pub fn step(&mut self, z: f64, out: &mut [Scored; MAX_HORIZONS]) {
+        match self {
+            Runner::Paper(m) => {
+                for (o, p) in out.iter_mut().zip(m.step(z)) {
+                    *o = Scored {
+                        angle: p.angle,
+                        rate: p.rate,
+                        accel: p.accel,
+                        half95: 0.5 * (p.hi95 - p.lo95),
+                        half50: 0.5 * (p.hi50 - p.lo50),
+                        warm: false,
+                        fallback: false,
+                    };
+                }
+                let warm = m.is_warm();
+                for o in out.iter_mut() {
+                    o.warm = warm;
+                }
+            }
+            Runner::Direct(m) => {
+                let preds = m.step(z);
+                for (o, p) in out.iter_mut().zip(preds) {
+                    *o = Scored {
+                        angle: p.angle,
+                        rate: p.rate,
+                        accel: p.accel,
+                        half95: 0.5 * (p.hi95 - p.lo95),
+                        half50: 0.5 * (p.hi50 - p.lo50),
+                        warm: p.flags & DirectFlags::WARMING_UP == 0,
+                        fallback: p.flags & DirectFlags::FALLBACK != 0,
+                    };
+                }
+            }
+        }
+    }
+}
