@@ -102,7 +102,11 @@ impl SeaConfig {
 
     pub fn from_path(path: &Path) -> Result<Self, SeaError> {
         let text = std::fs::read_to_string(path).map_err(|e| {
-            SeaError::Input(swellcast_csv::InputError::new(path, None, format!("cannot read: {e}")))
+            SeaError::Input(swellcast_csv::InputError::new(
+                path,
+                None,
+                format!("cannot read: {e}"),
+            ))
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
         Self::from_toml_str(&text, base).map_err(|e| match e {
@@ -118,7 +122,10 @@ impl SeaConfig {
             .find(|(n, _)| *n == name)
             .map(|(_, t)| *t)
             .ok_or_else(|| {
-                SeaError::config("sea", format!("no preset `{name}` (have calm, moderate, rough)"))
+                SeaError::config(
+                    "sea",
+                    format!("no preset `{name}` (have calm, moderate, rough)"),
+                )
             })?;
         Self::from_toml_str(text, Path::new("."))
     }
@@ -140,27 +147,48 @@ impl SeaConfig {
 fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
     let dt = raw.dt;
     if !(dt > 0.0 && dt.is_finite()) {
-        return Err(SeaError::config("dt", format!("must be a positive number of seconds (got {dt})")));
+        return Err(SeaError::config(
+            "dt",
+            format!("must be a positive number of seconds (got {dt})"),
+        ));
     }
     let lag_tolerance = raw.lag_tolerance.unwrap_or(DEFAULT_LAG_TOLERANCE);
     if !(lag_tolerance > 0.0 && lag_tolerance < 1.0) {
-        return Err(SeaError::config("lag_tolerance", format!("must be in (0, 1) (got {lag_tolerance})")));
+        return Err(SeaError::config(
+            "lag_tolerance",
+            format!("must be in (0, 1) (got {lag_tolerance})"),
+        ));
     }
     let max_lag = lag_value(raw.max_lag, "max_lag")?.unwrap_or(DEFAULT_MAX_LAG);
     let n = raw.channel.len();
     if n == 0 || n > MAX_CHANNELS {
-        return Err(SeaError::config("channel", format!("need 1 to {MAX_CHANNELS} [[channel]] tables (got {n})")));
+        return Err(SeaError::config(
+            "channel",
+            format!("need 1 to {MAX_CHANNELS} [[channel]] tables (got {n})"),
+        ));
     }
     let mut channels = Vec::with_capacity(n);
     for (i, c) in raw.channel.into_iter().enumerate() {
         let key = format!("channel[{i}]");
         if c.name.trim().is_empty() || c.name.contains(',') {
-            return Err(SeaError::config(format!("{key}.name"), "must be non-empty and contain no comma"));
+            return Err(SeaError::config(
+                format!("{key}.name"),
+                "must be non-empty and contain no comma",
+            ));
         }
         if channels.iter().any(|o: &ChannelSpec| o.name == c.name) {
-            return Err(SeaError::config(format!("{key}.name"), format!("duplicate channel `{}`", c.name)));
+            return Err(SeaError::config(
+                format!("{key}.name"),
+                format!("duplicate channel `{}`", c.name),
+            ));
         }
-        let correlation = parse_correlation(&c.correlation, &format!("{key}.correlation"), base, dt, &c.name)?;
+        let correlation = parse_correlation(
+            &c.correlation,
+            &format!("{key}.correlation"),
+            base,
+            dt,
+            &c.name,
+        )?;
         let noise_sd = non_negative(c.noise_sd, &format!("{key}.noise_sd"))?;
         let quantum = non_negative(c.quantum, &format!("{key}.quantum"))?;
         let mean = c.mean.unwrap_or(0.0);
@@ -172,7 +200,10 @@ fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
             None => None,
             Some(h) => {
                 if !h.course.is_finite() {
-                    return Err(SeaError::config(format!("{key}.heading.course"), "must be finite"));
+                    return Err(SeaError::config(
+                        format!("{key}.heading.course"),
+                        "must be finite",
+                    ));
                 }
                 let dkey = format!("{key}.heading.drift");
                 let drift = parse_correlation(&h.drift, &dkey, base, dt, &c.name)?;
@@ -182,34 +213,63 @@ fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
                         "the turn rate must have a smooth model (gauss-cos, jonswap, pierson-moskowitz): the heading's rate and acceleration are u and u′",
                     ));
                 }
-                Some(HeadingSpec { course: h.course, drift })
+                Some(HeadingSpec {
+                    course: h.course,
+                    drift,
+                })
             }
         };
-        channels.push(ChannelSpec { name: c.name, correlation, noise_sd, quantum, mean, lag, heading });
+        channels.push(ChannelSpec {
+            name: c.name,
+            correlation,
+            noise_sd,
+            quantum,
+            mean,
+            lag,
+            heading,
+        });
     }
     let mixing = match raw.mixing {
-        None => (0..n).map(|i| (0..n).map(|j| if i == j { 1.0 } else { 0.0 }).collect()).collect(),
+        None => (0..n)
+            .map(|i| (0..n).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+            .collect(),
         Some(m) => {
             if m.len() != n || m.iter().any(|r| r.len() != n) {
-                return Err(SeaError::config("mixing", format!("must be a {n}×{n} matrix (one row and column per channel)")));
+                return Err(SeaError::config(
+                    "mixing",
+                    format!("must be a {n}×{n} matrix (one row and column per channel)"),
+                ));
             }
             if m.iter().flatten().any(|v| !v.is_finite()) {
                 return Err(SeaError::config("mixing", "entries must be finite"));
             }
             if (0..n).any(|i| m[i].iter().all(|&v| v == 0.0)) {
-                return Err(SeaError::config("mixing", "a row is all zero: that channel would be constant"));
+                return Err(SeaError::config(
+                    "mixing",
+                    "a row is all zero: that channel would be constant",
+                ));
             }
             m
         }
     };
-    Ok(SeaConfig { name: raw.name.unwrap_or_else(|| "custom".into()), dt, lag_tolerance, max_lag, channels, mixing })
+    Ok(SeaConfig {
+        name: raw.name.unwrap_or_else(|| "custom".into()),
+        dt,
+        lag_tolerance,
+        max_lag,
+        channels,
+        mixing,
+    })
 }
 
 fn lag_value(v: Option<i64>, key: &str) -> Result<Option<usize>, SeaError> {
     match v {
         None => Ok(None),
         Some(l) if (1..=LAG_CEILING as i64).contains(&l) => Ok(Some(l as usize)),
-        Some(l) => Err(SeaError::config(key, format!("must be a whole number of samples in 1..={LAG_CEILING} (got {l})"))),
+        Some(l) => Err(SeaError::config(
+            key,
+            format!("must be a whole number of samples in 1..={LAG_CEILING} (got {l})"),
+        )),
     }
 }
 
@@ -236,7 +296,10 @@ impl<'a> Fields<'a> {
             None => Ok(None),
             Some(toml::Value::Float(f)) => Ok(Some(*f)),
             Some(toml::Value::Integer(i)) => Ok(Some(*i as f64)),
-            Some(_) => Err(SeaError::config(format!("{}.{name}", self.key), "must be a number")),
+            Some(_) => Err(SeaError::config(
+                format!("{}.{name}", self.key),
+                "must be a number",
+            )),
         }
     }
     fn required(&mut self, name: &'static str) -> Result<f64, SeaError> {
@@ -248,7 +311,10 @@ impl<'a> Fields<'a> {
         if v > 0.0 && v.is_finite() {
             Ok(v)
         } else {
-            Err(SeaError::config(format!("{}.{name}", self.key), format!("must be positive (got {v})")))
+            Err(SeaError::config(
+                format!("{}.{name}", self.key),
+                format!("must be positive (got {v})"),
+            ))
         }
     }
     fn string(&mut self, name: &'static str) -> Result<Option<String>, SeaError> {
@@ -256,13 +322,19 @@ impl<'a> Fields<'a> {
         match self.table.get(name) {
             None => Ok(None),
             Some(toml::Value::String(s)) => Ok(Some(s.clone())),
-            Some(_) => Err(SeaError::config(format!("{}.{name}", self.key), "must be a string")),
+            Some(_) => Err(SeaError::config(
+                format!("{}.{name}", self.key),
+                "must be a string",
+            )),
         }
     }
     fn finish(self) -> Result<(), SeaError> {
         for k in self.table.keys() {
             if k != "kind" && !self.used.contains(&k.as_str()) {
-                return Err(SeaError::config(format!("{}.{k}", self.key), "unknown key for this kind"));
+                return Err(SeaError::config(
+                    format!("{}.{k}", self.key),
+                    "unknown key for this kind",
+                ));
             }
         }
         Ok(())
@@ -281,7 +353,11 @@ fn parse_correlation(
         Some(_) => return Err(SeaError::config(format!("{key}.kind"), "must be a string")),
         None => return Err(SeaError::config(format!("{key}.kind"), "is required")),
     };
-    let mut f = Fields { table, key, used: Vec::new() };
+    let mut f = Fields {
+        table,
+        key,
+        used: Vec::new(),
+    };
     let two_pi = 2.0 * std::f64::consts::PI;
     let c = match kind {
         "gauss-cos" => {

@@ -110,17 +110,28 @@ impl SeaGenerator {
                         Gaussian::new(seed, 2 * i as u64 + 1),
                     )?;
                     reports.push(drift.report().clone());
-                    Some(Heading { course: h.course, drift, integral: 0.0, prev: None })
+                    Some(Heading {
+                        course: h.course,
+                        drift,
+                        integral: 0.0,
+                        prev: None,
+                    })
                 }
             };
             let per_unit = (c.quantum > 0.0)
                 .then(|| (1.0 / c.quantum).round())
                 .filter(|inv| (inv * c.quantum - 1.0).abs() < 1e-12);
-            channels.push(Channel { noise_sd: c.noise_sd, quantum: c.quantum, per_unit, mean: c.mean, heading });
+            channels.push(Channel {
+                noise_sd: c.noise_sd,
+                quantum: c.quantum,
+                per_unit,
+                mean: c.mean,
+                heading,
+            });
         }
         let mut mixing = [[0.0; MAX_CHANNELS]; MAX_CHANNELS];
-        for i in 0..n {
-            mixing[i][..n].copy_from_slice(&cfg.mixing[i]);
+        for (row, cfg_row) in mixing.iter_mut().zip(&cfg.mixing) {
+            row[..n].copy_from_slice(cfg_row);
         }
         Ok(SeaGenerator {
             dt: cfg.dt,
@@ -131,7 +142,11 @@ impl SeaGenerator {
             mixing,
             measurement: Gaussian::new(seed, MEASUREMENT_STREAM),
             z: [[0.0; 3]; MAX_CHANNELS],
-            report: BuildReport { sea: cfg.name.clone(), dt: cfg.dt, latents: reports },
+            report: BuildReport {
+                sea: cfg.name.clone(),
+                dt: cfg.dt,
+                latents: reports,
+            },
         })
     }
 
@@ -161,7 +176,7 @@ impl SeaGenerator {
         let n = self.names.len();
         out.t = self.k as f64 * self.dt;
         for (z, lat) in self.z.iter_mut().zip(self.latents.iter_mut()) {
-            *z = lat.next();
+            *z = lat.next_sample();
         }
         for i in 0..n {
             let mut x = [0.0; 3];
@@ -174,9 +189,13 @@ impl SeaGenerator {
                 }
             }
             let ch = &mut self.channels[i];
-            let mut truth = Truth { angle: x[0] + ch.mean, rate: x[1], accel: x[2] };
+            let mut truth = Truth {
+                angle: x[0] + ch.mean,
+                rate: x[1],
+                accel: x[2],
+            };
             if let Some(h) = ch.heading.as_mut() {
-                let u = h.drift.next();
+                let u = h.drift.next_sample();
                 if let Some(p) = h.prev {
                     let dt = self.dt;
                     h.integral += 0.5 * dt * (p[0] + u[0]) + dt * dt / 12.0 * (p[1] - u[1]);
@@ -188,7 +207,7 @@ impl SeaGenerator {
             }
             let mut m = truth.angle;
             if ch.noise_sd > 0.0 {
-                m += ch.noise_sd * self.measurement.next();
+                m += ch.noise_sd * self.measurement.sample();
             }
             if ch.quantum > 0.0 {
                 // k/(1/q) when 1/q is a whole number prints as the decimal step (0.0215),

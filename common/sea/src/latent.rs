@@ -134,7 +134,9 @@ impl LatentProcess {
         noise: Gaussian,
     ) -> Result<Self, SeaError> {
         let q = corr.components();
-        let order = lag.unwrap_or_else(|| corr.negligible_lag(dt, tolerance, cap)).max(1);
+        let order = lag
+            .unwrap_or_else(|| corr.negligible_lag(dt, tolerance, cap))
+            .max(1);
         let (gamma, sd) = standardised_gamma(corr, dt, order);
         let max = if matches!(corr, Correlation::Table { .. }) {
             MAX_CORRECTION_TABLE
@@ -151,7 +153,12 @@ impl LatentProcess {
             }
         })?;
         if eps > 0.0 {
-            tracing::info!(latent = name, correction = eps, lost_at = lost.map(|l| l.order), "diagonal correction applied");
+            tracing::info!(
+                latent = name,
+                correction = eps,
+                lost_at = lost.map(|l| l.order),
+                "diagonal correction applied"
+            );
         }
         let whittle = Whittle::new(corrected(&gamma, q, eps), q, order)
             .map_err(|_| SeaError::config(key, "variance must be positive"))?;
@@ -184,10 +191,10 @@ impl LatentProcess {
     /// The next sample (x, x′, x″) in physical units; x′, x″ are NaN for angle-only models.
     /// Sample k < L uses the order-k filter (so the sequence is exactly stationary from the
     /// first sample: X = A V of eq. (23)); from k = L on the frozen order-L filter.
-    pub fn next(&mut self) -> [f64; 3] {
+    pub fn next_sample(&mut self) -> [f64; 3] {
         let q = self.q;
         for v in self.v.iter_mut().take(q) {
-            *v = self.noise.next();
+            *v = self.noise.sample();
         }
         let mut z = [0.0; 3];
         let k = self.count as usize;
@@ -212,16 +219,21 @@ impl LatentProcess {
             let w = self.order * q;
             let window = &self.hist[self.head * q..self.head * q + w];
             if q == 3 {
-                let d = dot3(&self.coef[..w], &self.coef[w..2 * w], &self.coef[2 * w..3 * w], window);
+                let d = dot3(
+                    &self.coef[..w],
+                    &self.coef[w..2 * w],
+                    &self.coef[2 * w..3 * w],
+                    window,
+                );
                 z.copy_from_slice(&d);
             } else {
                 for (r, zr) in z.iter_mut().enumerate().take(q) {
                     *zr = dot(&self.coef[r * w..(r + 1) * w], window);
                 }
             }
-            for r in 0..q {
+            for (r, zr) in z.iter_mut().enumerate().take(q) {
                 for c in 0..=r {
-                    z[r] += self.factor[r * q + c] * self.v[c];
+                    *zr += self.factor[r * q + c] * self.v[c];
                 }
             }
         }
@@ -261,7 +273,8 @@ impl LatentProcess {
                 }
             }
         }
-        self.factor.copy_from_slice(self.whittle.innovation_factor());
+        self.factor
+            .copy_from_slice(self.whittle.innovation_factor());
     }
 }
 

@@ -59,7 +59,8 @@ impl Whittle {
         let qq = q * q;
         let v = gamma[..qq].to_vec();
         let mut chol_v = vec![0.0; qq];
-        matrix::cholesky(&v, q, PIVOT_FLOOR, &mut chol_v).map_err(|pivot| PdLoss { order: 0, pivot })?;
+        matrix::cholesky(&v, q, PIVOT_FLOOR, &mut chol_v)
+            .map_err(|pivot| PdLoss { order: 0, pivot })?;
         Ok(Whittle {
             q,
             max_order,
@@ -105,7 +106,8 @@ impl Whittle {
         assert!(n < self.max_order, "order {n} is already the maximum");
         let qq = q * q;
         // Δ_n = Γ(n+1) − Σ_j Φ_{nj} Γ(n+1−j)
-        self.delta.copy_from_slice(&self.gamma[(n + 1) * qq..(n + 2) * qq]);
+        self.delta
+            .copy_from_slice(&self.gamma[(n + 1) * qq..(n + 2) * qq]);
         for j in 1..=n {
             let g = &self.gamma[(n + 1 - j) * qq..(n + 2 - j) * qq];
             matrix::mul_sub(&self.phi[(j - 1) * qq..j * qq], g, q, &mut self.delta);
@@ -117,9 +119,19 @@ impl Whittle {
             let (a, b) = ((j - 1) * qq, j * qq);
             let m = (n - j) * qq; // block n+1−j
             self.phi_next[a..b].copy_from_slice(&self.phi[a..b]);
-            matrix::mul_sub(&self.phi_nn, &self.psi[m..m + qq], q, &mut self.phi_next[a..b]);
+            matrix::mul_sub(
+                &self.phi_nn,
+                &self.psi[m..m + qq],
+                q,
+                &mut self.phi_next[a..b],
+            );
             self.psi_next[a..b].copy_from_slice(&self.psi[a..b]);
-            matrix::mul_sub(&self.psi_nn, &self.phi[m..m + qq], q, &mut self.psi_next[a..b]);
+            matrix::mul_sub(
+                &self.psi_nn,
+                &self.phi[m..m + qq],
+                q,
+                &mut self.psi_next[a..b],
+            );
         }
         self.phi_next[n * qq..(n + 1) * qq].copy_from_slice(&self.phi_nn);
         self.psi_next[n * qq..(n + 1) * qq].copy_from_slice(&self.psi_nn);
@@ -130,7 +142,10 @@ impl Whittle {
         matrix::symmetrise(&mut self.v, q);
         matrix::symmetrise(&mut self.vt, q);
         self.order = n + 1;
-        let loss = |pivot| PdLoss { order: n + 1, pivot };
+        let loss = |pivot| PdLoss {
+            order: n + 1,
+            pivot,
+        };
         matrix::cholesky(&self.v, q, PIVOT_FLOOR, &mut self.chol_v).map_err(loss)?;
         matrix::cholesky(&self.vt, q, PIVOT_FLOOR, &mut self.chol_vt).map_err(loss)?;
         Ok(())

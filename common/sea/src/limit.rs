@@ -42,7 +42,11 @@ pub struct WienerLimit {
 
 /// See the module documentation. `channel` indexes `cfg.channels`. The past is
 /// n = max(2L, [`MIN_PAST`]) samples, L the longest order among the channel's latents.
-pub fn prediction_limit(cfg: &SeaConfig, channel: usize, horizon_s: f64) -> Result<WienerLimit, SeaError> {
+pub fn prediction_limit(
+    cfg: &SeaConfig,
+    channel: usize,
+    horizon_s: f64,
+) -> Result<WienerLimit, SeaError> {
     prediction_limit_with_past(cfg, channel, horizon_s, None)
 }
 
@@ -55,15 +59,27 @@ pub fn prediction_limit_with_past(
 ) -> Result<WienerLimit, SeaError> {
     let n_ch = cfg.channels.len();
     if channel >= n_ch || channel >= MAX_CHANNELS {
-        return Err(SeaError::config("channel", format!("index {channel} out of range (sea has {n_ch})")));
+        return Err(SeaError::config(
+            "channel",
+            format!("index {channel} out of range (sea has {n_ch})"),
+        ));
     }
     if !(horizon_s >= 0.0 && horizon_s.is_finite()) {
-        return Err(SeaError::config("horizon", format!("must be ≥ 0 s (got {horizon_s})")));
+        return Err(SeaError::config(
+            "horizon",
+            format!("must be ≥ 0 s (got {horizon_s})"),
+        ));
     }
     let dt = cfg.dt;
     let parts: Vec<(f64, &Correlation, Option<usize>)> = (0..n_ch)
         .filter(|&j| cfg.mixing[channel][j] != 0.0)
-        .map(|j| (cfg.mixing[channel][j], &cfg.channels[j].correlation, cfg.channels[j].lag))
+        .map(|j| {
+            (
+                cfg.mixing[channel][j],
+                &cfg.channels[j].correlation,
+                cfg.channels[j].lag,
+            )
+        })
         .collect();
     let smooth = parts.iter().all(|(_, c, _)| c.is_smooth());
     let steps = horizon_s / dt;
@@ -75,10 +91,14 @@ pub fn prediction_limit_with_past(
     }
     let order = parts
         .iter()
-        .map(|(_, c, lag)| lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag)))
+        .map(|(_, c, lag)| {
+            lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag))
+        })
         .max()
         .unwrap_or(1);
-    let n = past.unwrap_or((2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING)).max(1);
+    let n = past
+        .unwrap_or((2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING))
+        .max(1);
     let mut at_lags = vec![[0.0; DERIVATIVES]; n];
     let mut at_horizon = vec![[0.0; DERIVATIVES]; n];
     for (m, corr, _) in &parts {
@@ -127,8 +147,16 @@ pub fn prediction_limit_with_past(
     Ok(WienerLimit {
         horizon_s,
         angle_rms: rms(0, forms.full[0]),
-        rate_rms: if smooth { rms(1, forms.full[1]) } else { f64::NAN },
-        accel_rms: if smooth { rms(2, forms.full[2]) } else { f64::NAN },
+        rate_rms: if smooth {
+            rms(1, forms.full[1])
+        } else {
+            f64::NAN
+        },
+        accel_rms: if smooth {
+            rms(2, forms.full[2])
+        } else {
+            f64::NAN
+        },
         past_samples: n,
         angle_rms_half_past: rms(0, forms.half_angle),
         correction: eps,
@@ -143,7 +171,12 @@ struct Forms {
 /// cᵀ Γ⁻¹ c for up to three right-hand sides, Γ = toeplitz(r) + white·I, by Levinson's
 /// algorithm on the normalised matrix. Err if a prediction-error variance drops to the
 /// positive-definiteness floor.
-fn levinson_quadratic_forms(r: &[f64], white: f64, rhs: &[Vec<f64>; 3], all: bool) -> Result<Forms, ()> {
+fn levinson_quadratic_forms(
+    r: &[f64],
+    white: f64,
+    rhs: &[Vec<f64>; 3],
+    all: bool,
+) -> Result<Forms, ()> {
     let n = r.len();
     let r0 = r[0] + white;
     let rho: Vec<f64> = r.iter().map(|v| v / r0).collect(); // rho[0] = r[0]/r0, unused
@@ -157,7 +190,10 @@ fn levinson_quadratic_forms(r: &[f64], white: f64, rhs: &[Vec<f64>; 3], all: boo
     }
     if n == 1 {
         let full = [0, 1, 2].map(|m| if m < nr { rhs[m][0] * x[m][0] } else { 0.0 });
-        return Ok(Forms { full, half_angle: full[0] });
+        return Ok(Forms {
+            full,
+            half_angle: full[0],
+        });
     }
     y[0] = -rho[1];
     let mut alpha = -rho[1];
@@ -165,7 +201,7 @@ fn levinson_quadratic_forms(r: &[f64], white: f64, rhs: &[Vec<f64>; 3], all: boo
     let mut half_angle = 0.0;
     for k in 1..n {
         beta *= 1.0 - alpha * alpha;
-        if !(beta > PIVOT_FLOOR) {
+        if beta.partial_cmp(&PIVOT_FLOOR) != Some(std::cmp::Ordering::Greater) {
             return Err(());
         }
         for m in 0..nr {
@@ -197,6 +233,12 @@ fn levinson_quadratic_forms(r: &[f64], white: f64, rhs: &[Vec<f64>; 3], all: boo
             y[k] = alpha;
         }
     }
-    let full = [0, 1, 2].map(|m| if m < nr { (0..n).map(|i| rhs[m][i] * x[m][i]).sum() } else { 0.0 });
+    let full = [0, 1, 2].map(|m| {
+        if m < nr {
+            (0..n).map(|i| rhs[m][i] * x[m][i]).sum()
+        } else {
+            0.0
+        }
+    });
     Ok(Forms { full, half_angle })
 }

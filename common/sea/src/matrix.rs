@@ -59,7 +59,8 @@ pub fn cholesky(a: &[f64], n: usize, floor: f64, l: &mut [f64]) -> Result<(), f6
         for k in 0..j {
             d -= l[j * n + k] * l[j * n + k];
         }
-        if !(d > floor) {
+        // written so that NaN fails too
+        if d.partial_cmp(&floor) != Some(std::cmp::Ordering::Greater) {
             return Err(d);
         }
         let d = d.sqrt();

@@ -10,7 +10,7 @@
 use rand_chacha::rand_core::Rng;
 use rand_chacha::ChaCha20Rng;
 
-const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+const LN2_HI: f64 = 6.931_471_803_691_238e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 const LN2: f64 = std::f64::consts::LN_2;
 // π/2 in three parts with trailing zero bits (fdlibm's pio2_1, pio2_2, pio2_3t-style),
@@ -24,7 +24,7 @@ const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
 ///
 /// x = m·2^e with m ∈ [√½, √2); ln m = 2·atanh(y), y = (m−1)/(m+1), |y| ≤ 0.1716.
 pub fn ln(x: f64) -> f64 {
-    if !(x > 0.0) || !x.is_finite() {
+    if x.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !x.is_finite() {
         return f64::NAN;
     }
     let (mut m, mut e) = frexp(x);
@@ -154,7 +154,7 @@ impl Gaussian {
     }
 
     /// One N(0, 1) deviate.
-    pub fn next(&mut self) -> f64 {
+    pub fn sample(&mut self) -> f64 {
         if let Some(z) = self.spare.take() {
             return z;
         }
@@ -180,7 +180,12 @@ mod tests {
         let mut x = 1e-300;
         while x < 1e300 {
             let rel = (ln(x) - x.ln()).abs() / x.ln().abs().max(1e-300);
-            assert!(rel < 4e-16 || (ln(x) - x.ln()).abs() < 4e-16, "ln {x}: {} vs {}", ln(x), x.ln());
+            assert!(
+                rel < 4e-16 || (ln(x) - x.ln()).abs() < 4e-16,
+                "ln {x}: {} vs {}",
+                ln(x),
+                x.ln()
+            );
             x *= 1.37;
         }
         for i in -7000..7000 {
@@ -203,7 +208,7 @@ mod tests {
         let n = 200_000;
         let (mut m, mut v) = (0.0, 0.0);
         for _ in 0..n {
-            let z = g.next();
+            let z = g.sample();
             m += z;
             v += z * z;
         }
@@ -215,7 +220,7 @@ mod tests {
         let mut a = Gaussian::new(7, 3);
         let mut b = Gaussian::new(7, 3);
         for _ in 0..1000 {
-            assert_eq!(a.next().to_bits(), b.next().to_bits());
+            assert_eq!(a.sample().to_bits(), b.sample().to_bits());
         }
     }
 }

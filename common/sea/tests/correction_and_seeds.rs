@@ -16,15 +16,31 @@ fn gaussian_roll_over_2000_lags_is_corrected_and_still_correct() {
     let (run, g) = run(&c, 21, n);
     let rep = &g.report().latents[0];
     assert_eq!(rep.order, 2000);
-    assert!(rep.lost_pd_at.is_some(), "uncorrected recursion should lose positive definiteness");
-    assert!(rep.correction > 0.0 && rep.correction < 1e-6, "correction {:e}", rep.correction);
+    assert!(
+        rep.lost_pd_at.is_some(),
+        "uncorrected recursion should lose positive definiteness"
+    );
+    assert!(
+        rep.correction > 0.0 && rep.correction < 1e-6,
+        "correction {:e}",
+        rep.correction
+    );
     // the correction is a white noise of variance ε·σ²: far below the statistical error
-    let r: Vec<f64> = c.channels[0].correlation.lag_table(0.0, 0.05, 1000).iter().map(|v| v[0]).collect();
+    let r: Vec<f64> = c.channels[0]
+        .correlation
+        .lag_table(0.0, 0.05, 1000)
+        .iter()
+        .map(|v| v[0])
+        .collect();
     let se = bartlett_se(&r, &r, &r.iter().map(|v| v.abs()).collect::<Vec<_>>(), n);
     assert!(rep.correction * r[0] < 0.01 * se);
     for s in [0usize, 1, 30, 60, 120, 200] {
         let est = cross_cov(&run.angle[0], &run.angle[0], s);
-        assert!((est - r[s]).abs() < K_SIGMA * se, "lag {s}: {est} vs {}", r[s]);
+        assert!(
+            (est - r[s]).abs() < K_SIGMA * se,
+            "lag {s}: {est} vs {}",
+            r[s]
+        );
     }
 }
 
@@ -36,7 +52,15 @@ fn bytes(toml: &str, seed: u64, n: usize) -> Vec<u64> {
     for _ in 0..n {
         g.next(&mut s);
         for i in 0..g.channel_count() {
-            out.extend([s.measured[i], s.truth[i].angle, s.truth[i].rate, s.truth[i].accel].map(f64::to_bits));
+            out.extend(
+                [
+                    s.measured[i],
+                    s.truth[i].angle,
+                    s.truth[i].rate,
+                    s.truth[i].accel,
+                ]
+                .map(f64::to_bits),
+            );
         }
     }
     out
@@ -50,12 +74,21 @@ fn same_seed_same_bytes_different_seed_independent() {
     let n = 50_000;
     let (a, _) = run(&c, 1, n);
     let (b, _) = run(&c, 2, n);
-    let r: Vec<f64> = c.channels[0].correlation.lag_table(0.0, 0.1, 300).iter().map(|v| v[0]).collect();
+    let r: Vec<f64> = c.channels[0]
+        .correlation
+        .lag_table(0.0, 0.1, 300)
+        .iter()
+        .map(|v| v[0])
+        .collect();
     // independent: E[a b] = 0, Bartlett Var = (1/N) Σ r(m)²
     let se = bartlett_se(&r, &r, &[0.0], n);
     for s in [0usize, 5, 17] {
         let x = cross_cov(&a.angle[0], &b.angle[0], s);
-        assert!(x.abs() < K_SIGMA * se, "lag {s}: cross-cov of seeds 1 and 2 = {x} (5σ {})", K_SIGMA * se);
+        assert!(
+            x.abs() < K_SIGMA * se,
+            "lag {s}: cross-cov of seeds 1 and 2 = {x} (5σ {})",
+            K_SIGMA * se
+        );
     }
     assert_ne!(a.angle[0][..10], b.angle[0][..10]);
 }
@@ -72,7 +105,13 @@ fn golden_first_samples() {
         .map(|h| u64::from_str_radix(h, 16).unwrap())
         .collect();
     if want.is_empty() {
-        panic!("fixture empty; values are: {}", got.iter().map(|b| format!("{b:016x}")).collect::<Vec<_>>().join(" "));
+        panic!(
+            "fixture empty; values are: {}",
+            got.iter()
+                .map(|b| format!("{b:016x}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
     }
     assert_eq!(got, want);
 }

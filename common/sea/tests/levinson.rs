@@ -73,7 +73,11 @@ fn assert_factor_matches(gamma: &[f64], q: usize, n: usize) {
     let r = block_toeplitz(gamma, q, n);
     let l = dense_cholesky(&r, n * q);
     let scale = r.iter().fold(0.0f64, |m, v| m.max(v.abs())).sqrt();
-    let worst = a.iter().zip(&l).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(&l)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-9 * scale, "max |A − chol(R)| = {worst:e}");
 }
 
@@ -131,7 +135,12 @@ fn forward_filter_solves_the_yule_walker_equations() {
         }
         let rhs = gam(k);
         for i in 0..9 {
-            assert!((lhs[i] - rhs[i]).abs() < 1e-10, "k={k} entry {i}: {} vs {}", lhs[i], rhs[i]);
+            assert!(
+                (lhs[i] - rhs[i]).abs() < 1e-10,
+                "k={k} entry {i}: {} vs {}",
+                lhs[i],
+                rhs[i]
+            );
         }
     }
 }

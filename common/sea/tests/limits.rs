@@ -15,7 +15,11 @@ fn exponential_correlation_matches_the_ar1_closed_form() {
     for l in [1u32, 2, 5, 10, 40] {
         let lim = prediction_limit(&c, 0, l as f64 * 0.1).unwrap();
         let want = (2.25 * (1.0 - phi.powi(2 * l as i32))).sqrt();
-        assert!((lim.angle_rms - want).abs() < 1e-9, "l = {l}: {} vs {want}", lim.angle_rms);
+        assert!(
+            (lim.angle_rms - want).abs() < 1e-9,
+            "l = {l}: {} vs {want}",
+            lim.angle_rms
+        );
         assert!(lim.rate_rms.is_nan(), "no rate for a rough model");
     }
 }
@@ -31,12 +35,26 @@ fn limit_vanishes_as_h_goes_to_zero_and_tends_to_the_variance() {
         assert!(l.angle_rms >= prev - 1e-12, "non-decreasing in h");
         prev = l.angle_rms;
         if h == 0.0 {
-            assert!(l.angle_rms < 1e-3 * var.sqrt(), "h = 0 without noise: {}", l.angle_rms);
+            assert!(
+                l.angle_rms < 1e-3 * var.sqrt(),
+                "h = 0 without noise: {}",
+                l.angle_rms
+            );
         }
     }
-    assert!(prediction_limit_with_past(&c, 0, 0.01, Some(400)).unwrap().angle_rms < 1e-3 * var.sqrt());
+    assert!(
+        prediction_limit_with_past(&c, 0, 0.01, Some(400))
+            .unwrap()
+            .angle_rms
+            < 1e-3 * var.sqrt()
+    );
     let far = prediction_limit(&c, 0, 600.0).unwrap();
-    assert!((far.angle_rms / var.sqrt() - 1.0).abs() < 0.01, "h → ∞: {} vs σ {}", far.angle_rms, var.sqrt());
+    assert!(
+        (far.angle_rms / var.sqrt() - 1.0).abs() < 0.01,
+        "h → ∞: {} vs σ {}",
+        far.angle_rms,
+        var.sqrt()
+    );
     assert!((far.rate_rms / (-d[2]).sqrt() - 1.0).abs() < 0.01);
     assert!((far.accel_rms / d[4].sqrt() - 1.0).abs() < 0.01);
 }
@@ -59,8 +77,15 @@ fn matches_the_numpy_oracle() {
         let f: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
         let (h, past) = (f[0], f[1] as usize);
         let l = prediction_limit_with_past(&c, 0, h, Some(past)).unwrap();
-        for (got, want, what) in [(l.angle_rms, f[2], "angle"), (l.rate_rms, f[3], "rate"), (l.accel_rms, f[4], "accel")] {
-            assert!((got - want).abs() < 1e-6 * want.max(1e-3), "h = {h}: {what} {got} vs oracle {want}");
+        for (got, want, what) in [
+            (l.angle_rms, f[2], "angle"),
+            (l.rate_rms, f[3], "rate"),
+            (l.accel_rms, f[4], "accel"),
+        ] {
+            assert!(
+                (got - want).abs() < 1e-6 * want.max(1e-3),
+                "h = {h}: {what} {got} vs oracle {want}"
+            );
         }
         rows += 1;
     }

@@ -58,7 +58,10 @@ fn exponential_table_and_recorded_autocovariance() {
     let table = temp_path("table.csv");
     let mut text = String::from("lag,r\n");
     for s in 0..200 {
-        text.push_str(&format!("{s},{}\n", 3.0 * 0.95f64.powi(s) * (0.4 * s as f64).cos()));
+        text.push_str(&format!(
+            "{s},{}\n",
+            3.0 * 0.95f64.powi(s) * (0.4 * s as f64).cos()
+        ));
     }
     std::fs::write(&table, text).unwrap();
     let c = SeaConfig::from_toml_str(
@@ -85,7 +88,11 @@ fn exponential_table_and_recorded_autocovariance() {
     check_autocov("recorded", &c, 100_000, &[0, 1, 5, 20]);
     // and the estimate itself is close to the exponential it came from (e^{−0.05/0.5 s})
     let est = c.channels[0].correlation.lag_table(0.0, 0.05, 11);
-    assert!((est[10][0] - (-1.0f64).exp()).abs() < 0.1, "recorded lag 10: {}", est[10][0]);
+    assert!(
+        (est[10][0] - (-1.0f64).exp()).abs() < 0.1,
+        "recorded lag 10: {}",
+        est[10][0]
+    );
 }
 
 #[test]
@@ -102,8 +109,18 @@ correlation = { kind = "gauss-cos", sigma = 2.0, alpha = 0.03, period = 8.0 }
 "#);
     let n = 100_000;
     let (run, _) = run(&c, 3, n);
-    let r1: Vec<f64> = c.channels[0].correlation.lag_table(0.0, 0.1, 200).iter().map(|v| v[0]).collect();
-    let r2: Vec<f64> = c.channels[1].correlation.lag_table(0.0, 0.1, 200).iter().map(|v| v[0]).collect();
+    let r1: Vec<f64> = c.channels[0]
+        .correlation
+        .lag_table(0.0, 0.1, 200)
+        .iter()
+        .map(|v| v[0])
+        .collect();
+    let r2: Vec<f64> = c.channels[1]
+        .correlation
+        .lag_table(0.0, 0.1, 200)
+        .iter()
+        .map(|v| v[0])
+        .collect();
     let rb: Vec<f64> = r1.iter().zip(&r2).map(|(a, b)| 0.25 * a + b).collect();
     let rab: Vec<f64> = r1.iter().map(|a| (0.5 * a).abs()).collect();
     let se = bartlett_se(&r1, &rb, &rab, n);
@@ -112,7 +129,11 @@ correlation = { kind = "gauss-cos", sigma = 2.0, alpha = 0.03, period = 8.0 }
         let a = cross_cov(&run.angle[1], &run.angle[0], s);
         let b = cross_cov(&run.angle[0], &run.angle[1], s);
         for est in [a, b] {
-            assert!((est - 0.5 * r1[s]).abs() < K_SIGMA * se, "lag {s}: {est} vs {}", 0.5 * r1[s]);
+            assert!(
+                (est - 0.5 * r1[s]).abs() < K_SIGMA * se,
+                "lag {s}: {est} vs {}",
+                0.5 * r1[s]
+            );
         }
     }
     let var_roll = cross_cov(&run.angle[1], &run.angle[1], 0);
@@ -132,12 +153,21 @@ fn rate_and_acceleration_are_the_derivatives_of_the_angle() {
     let (r0, r2n, r4) = (col(0, 1.0), col(2, -1.0), col(4, 1.0));
     let abs = |v: &[f64]| v.iter().map(|x| x.abs()).collect::<Vec<_>>();
     let se_vv = bartlett_se(&r2n, &r2n, &abs(&r2n), n);
-    assert!((cross_cov(v, v, 0) - r2n[0]).abs() < K_SIGMA * se_vv, "Var x′");
+    assert!(
+        (cross_cov(v, v, 0) - r2n[0]).abs() < K_SIGMA * se_vv,
+        "Var x′"
+    );
     let se_ax = bartlett_se(&r4, &r0, &abs(&col(2, 1.0)), n);
-    assert!((cross_cov(a, x, 0) - r[0][2]).abs() < K_SIGMA * se_ax, "Cov(x″, x)");
+    assert!(
+        (cross_cov(a, x, 0) - r[0][2]).abs() < K_SIGMA * se_ax,
+        "Cov(x″, x)"
+    );
     let se_vx = bartlett_se(&r2n, &r0, &abs(&col(1, 1.0)), n);
     for s in [0usize, 10, 40] {
-        assert!((cross_cov(v, x, s) - r[s][1]).abs() < K_SIGMA * se_vx, "Cov(x′_(k+{s}), x_k)");
+        assert!(
+            (cross_cov(v, x, s) - r[s][1]).abs() < K_SIGMA * se_vx,
+            "Cov(x′_(k+{s}), x_k)"
+        );
     }
     // 2. pathwise: central differences of the angle track the rate to O(Δt²)
     let dt = c.dt;
@@ -151,8 +181,14 @@ fn rate_and_acceleration_are_the_derivatives_of_the_angle() {
     }
     let rel = (err2 / n as f64).sqrt() / r2n[0].sqrt();
     let rela = (err2a / n as f64).sqrt() / r4[0].sqrt();
-    assert!(rel < 2e-3, "central difference of angle vs rate: relative RMS {rel:e}");
-    assert!(rela < 2e-2, "central difference of rate vs accel: relative RMS {rela:e}");
+    assert!(
+        rel < 2e-3,
+        "central difference of angle vs rate: relative RMS {rel:e}"
+    );
+    assert!(
+        rela < 2e-2,
+        "central difference of rate vs accel: relative RMS {rela:e}"
+    );
 }
 
 #[test]
@@ -170,13 +206,22 @@ drift = { kind = "gauss-cos", sigma = 0.5, alpha = 0.002 }
     let n = 20_000;
     let (run, _) = run(&c, 4, n);
     let (x, v) = (&run.angle[0], &run.rate[0]);
-    assert!(x.iter().chain(&run.measured[0]).all(|a| (0.0..360.0).contains(a)));
-    assert!(x.iter().any(|a| *a < 10.0) && x.iter().any(|a| *a > 350.0), "crosses north");
+    assert!(x
+        .iter()
+        .chain(&run.measured[0])
+        .all(|a| (0.0..360.0).contains(a)));
+    assert!(
+        x.iter().any(|a| *a < 10.0) && x.iter().any(|a| *a > 350.0),
+        "crosses north"
+    );
     let mut worst: f64 = 0.0;
     for k in 1..n - 1 {
         let mut d = x[k + 1] - x[k - 1];
         d -= 360.0 * (d / 360.0).round();
         worst = worst.max((d / (2.0 * c.dt) - v[k]).abs());
     }
-    assert!(worst < 1e-3, "unwrapped central difference vs rate: {worst}");
+    assert!(
+        worst < 1e-3,
+        "unwrapped central difference vs rate: {worst}"
+    );
 }

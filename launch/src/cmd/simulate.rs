@@ -41,7 +41,10 @@ fn sea_error(e: SeaError) -> CliError {
 
 pub fn run(args: Args) -> CliResult {
     if !(args.duration > 0.0 && args.duration.is_finite()) {
-        return Err(CliError::input(format!("--duration must be positive (got {})", args.duration)));
+        return Err(CliError::input(format!(
+            "--duration must be positive (got {})",
+            args.duration
+        )));
     }
     if args.horizon.iter().any(|h| !(*h >= 0.0 && h.is_finite())) {
         return Err(CliError::input("--horizon values must be ≥ 0 seconds"));
@@ -49,7 +52,10 @@ pub fn run(args: Args) -> CliResult {
     let cfg = SeaConfig::load(&args.sea).map_err(sea_error)?;
     let samples = (args.duration / cfg.dt).round();
     if samples < 1.0 || samples > 1e10 {
-        return Err(CliError::input(format!("--duration {} s gives {samples} samples at dt = {} s", args.duration, cfg.dt)));
+        return Err(CliError::input(format!(
+            "--duration {} s gives {samples} samples at dt = {} s",
+            args.duration, cfg.dt
+        )));
     }
     let mut generator = SeaGenerator::new(&cfg, args.seed).map_err(sea_error)?;
     let report = generator.report().clone();
@@ -70,8 +76,11 @@ pub fn run(args: Args) -> CliResult {
     let owned: Vec<String> = generator.channels().to_vec();
     let names: Vec<&str> = owned.iter().map(String::as_str).collect();
     let n = names.len();
-    let io = |what: &str, p: &PathBuf, e: std::io::Error| CliError::runtime(format!("{what} {}: {e}", p.display()));
-    let mut series = SeriesWriter::create(&args.output, &names).map_err(|e| io("cannot create", &args.output, e))?;
+    let io = |what: &str, p: &PathBuf, e: std::io::Error| {
+        CliError::runtime(format!("{what} {}: {e}", p.display()))
+    };
+    let mut series = SeriesWriter::create(&args.output, &names)
+        .map_err(|e| io("cannot create", &args.output, e))?;
     let mut truth = match &args.truth {
         Some(p) => Some(TruthWriter::create(p).map_err(|e| io("cannot create", p, e))?),
         None => None,
@@ -79,11 +88,14 @@ pub fn run(args: Args) -> CliResult {
     let mut s = SeaSample::default();
     for _ in 0..samples as u64 {
         generator.next(&mut s);
-        series.write(s.t, &s.measured[..n]).map_err(|e| io("cannot write", &args.output, e))?;
+        series
+            .write(s.t, &s.measured[..n])
+            .map_err(|e| io("cannot write", &args.output, e))?;
         if let (Some(w), Some(p)) = (truth.as_mut(), args.truth.as_ref()) {
             for (i, name) in names.iter().enumerate() {
                 let t = s.truth[i];
-                w.write(s.t, name, t.angle, t.rate, t.accel).map_err(|e| io("cannot write", p, e))?;
+                w.write(s.t, name, t.angle, t.rate, t.accel)
+                    .map_err(|e| io("cannot write", p, e))?;
             }
         }
     }
@@ -99,12 +111,15 @@ pub fn run(args: Args) -> CliResult {
             "sea": report.sea, "dt": cfg.dt, "seed": args.seed, "samples": samples as u64,
             "build": report, "limits": limits,
         });
-        let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::runtime(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&doc).map_err(|e| CliError::runtime(e.to_string()))?;
         let tmp = p.with_extension("json.tmp");
         std::fs::write(&tmp, text + "\n").map_err(|e| io("cannot write", p, e))?;
         std::fs::rename(&tmp, p).map_err(|e| io("cannot write", p, e))?;
     }
-    series.finish().map_err(|e| io("cannot finish", &args.output, e))?;
+    series
+        .finish()
+        .map_err(|e| io("cannot finish", &args.output, e))?;
     if let (Some(w), Some(p)) = (truth, args.truth.as_ref()) {
         w.finish().map_err(|e| io("cannot finish", p, e))?;
     }

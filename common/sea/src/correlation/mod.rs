@@ -32,7 +32,10 @@ pub enum Correlation {
 impl Correlation {
     /// Whether the model has derivatives (and the latent is the 3-component joint process).
     pub fn is_smooth(&self) -> bool {
-        matches!(self, Correlation::GaussCos { .. } | Correlation::Spectral(_))
+        matches!(
+            self,
+            Correlation::GaussCos { .. } | Correlation::Spectral(_)
+        )
     }
 
     /// Components of the latent process: 3 for smooth models (x, x′, x″), 1 otherwise.
@@ -68,7 +71,13 @@ impl Correlation {
             } => (0..n)
                 .map(|s| {
                     let tau = (offset + s as f64 * dt).abs();
-                    [sigma * sigma * portable::exp(-tau / time_constant), 0.0, 0.0, 0.0, 0.0]
+                    [
+                        sigma * sigma * portable::exp(-tau / time_constant),
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ]
                 })
                 .collect(),
             Correlation::Spectral(m) => m.lag_table(offset, dt, n),
@@ -148,8 +157,12 @@ mod tests {
         for &tau in &[0.0, 0.3, 1.7, 5.0, 12.5] {
             let d = gauss_cos(v, a, b, tau);
             for k in 0..4 {
-                let fd = (gauss_cos(v, a, b, tau + h)[k] - gauss_cos(v, a, b, tau - h)[k]) / (2.0 * h);
-                assert!((fd - d[k + 1]).abs() < 1e-6 * (1.0 + d[k + 1].abs()), "k={k} τ={tau}");
+                let fd =
+                    (gauss_cos(v, a, b, tau + h)[k] - gauss_cos(v, a, b, tau - h)[k]) / (2.0 * h);
+                assert!(
+                    (fd - d[k + 1]).abs() < 1e-6 * (1.0 + d[k + 1].abs()),
+                    "k={k} τ={tau}"
+                );
             }
         }
     }

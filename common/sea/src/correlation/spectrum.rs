@@ -19,7 +19,9 @@ const RESEED: usize = 128;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum WaveSpectrum {
     /// JONSWAP with peak enhancement γ (γ = 1 is Pierson–Moskowitz).
-    Jonswap { gamma: f64 },
+    Jonswap {
+        gamma: f64,
+    },
     PiersonMoskowitz,
 }
 
@@ -153,16 +155,30 @@ mod tests {
     #[test]
     fn hs_is_four_root_m0_for_unit_gain_far_below_resonance() {
         // natural period tiny ⇒ |H| ≈ gain over the wave band: Var x ≈ gain² m₀ = gain² Hs²/16
-        for spectrum in [WaveSpectrum::PiersonMoskowitz, WaveSpectrum::Jonswap { gamma: 3.3 }] {
+        for spectrum in [
+            WaveSpectrum::PiersonMoskowitz,
+            WaveSpectrum::Jonswap { gamma: 3.3 },
+        ] {
             let m = SpectralModel::new(spectrum, 2.0, 8.0, 0.05, 0.5, 1.0);
             let m0 = m.derivatives_at(0.0)[0];
-            assert!((4.0 * m0.sqrt() - 2.0).abs() < 0.05, "{spectrum:?}: Hs {}", 4.0 * m0.sqrt());
+            assert!(
+                (4.0 * m0.sqrt() - 2.0).abs() < 0.05,
+                "{spectrum:?}: Hs {}",
+                4.0 * m0.sqrt()
+            );
         }
     }
 
     #[test]
     fn rotated_lag_table_matches_direct_sums() {
-        let m = SpectralModel::new(WaveSpectrum::Jonswap { gamma: 3.3 }, 3.0, 9.0, 10.0, 0.1, 2.0);
+        let m = SpectralModel::new(
+            WaveSpectrum::Jonswap { gamma: 3.3 },
+            3.0,
+            9.0,
+            10.0,
+            0.1,
+            2.0,
+        );
         let table = m.lag_table(0.125, 0.05, 600);
         for &s in &[0usize, 1, 127, 128, 300, 599] {
             let d = m.derivatives_at(0.125 + s as f64 * 0.05);

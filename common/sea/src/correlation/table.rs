@@ -12,7 +12,13 @@ pub fn read_table(path: &Path) -> Result<Vec<f64>, InputError> {
     let mut lines = BufReader::new(file).lines();
     let header = match lines.next() {
         Some(l) => l.map_err(|e| InputError::new(path, Some(1), e.to_string()))?,
-        None => return Err(InputError::new(path, None, "empty file, expected header `lag,r`")),
+        None => {
+            return Err(InputError::new(
+                path,
+                None,
+                "empty file, expected header `lag,r`",
+            ))
+        }
     };
     let cols: Vec<&str> = header.trim().split(',').map(str::trim).collect();
     if cols.len() != 2 || cols[0] != "lag" {
@@ -31,22 +37,38 @@ pub fn read_table(path: &Path) -> Result<Vec<f64>, InputError> {
         }
         let fields: Vec<&str> = line.trim().split(',').map(str::trim).collect();
         if fields.len() != 2 {
-            return Err(InputError::new(path, Some(n), format!("expected 2 fields, found {}", fields.len())));
+            return Err(InputError::new(
+                path,
+                Some(n),
+                format!("expected 2 fields, found {}", fields.len()),
+            ));
         }
-        let lag: usize = fields[0]
-            .parse()
-            .map_err(|_| InputError::new(path, Some(n), format!("lag `{}` is not a whole number", fields[0])))?;
+        let lag: usize = fields[0].parse().map_err(|_| {
+            InputError::new(
+                path,
+                Some(n),
+                format!("lag `{}` is not a whole number", fields[0]),
+            )
+        })?;
         if lag != r.len() {
-            return Err(InputError::new(path, Some(n), format!("expected lag {}, found {lag}", r.len())));
+            return Err(InputError::new(
+                path,
+                Some(n),
+                format!("expected lag {}, found {lag}", r.len()),
+            ));
         }
-        let v: f64 = fields[1]
-            .parse()
-            .map_err(|_| InputError::new(path, Some(n), format!("`{}` is not a number", fields[1])))?;
+        let v: f64 = fields[1].parse().map_err(|_| {
+            InputError::new(path, Some(n), format!("`{}` is not a number", fields[1]))
+        })?;
         if !v.is_finite() {
             return Err(InputError::new(path, Some(n), "correlation must be finite"));
         }
         if lag == 0 && v <= 0.0 {
-            return Err(InputError::new(path, Some(n), "R_0 (the variance) must be positive"));
+            return Err(InputError::new(
+                path,
+                Some(n),
+                "R_0 (the variance) must be positive",
+            ));
         }
         r.push(v);
     }
@@ -91,7 +113,12 @@ pub fn estimate_autocovariance(
         return Err(InputError::new(
             path,
             None,
-            format!("{} samples are too few to estimate {} lags (need ≥ {})", y.len(), max_lag + 1, 2 * (max_lag + 1)),
+            format!(
+                "{} samples are too few to estimate {} lags (need ≥ {})",
+                y.len(),
+                max_lag + 1,
+                2 * (max_lag + 1)
+            ),
         ));
     }
     let n = y.len();
@@ -100,10 +127,21 @@ pub fn estimate_autocovariance(
         *v -= mean;
     }
     let r: Vec<f64> = (0..=max_lag)
-        .map(|s| y[..n - s].iter().zip(&y[s..]).map(|(a, b)| a * b).sum::<f64>() / n as f64)
+        .map(|s| {
+            y[..n - s]
+                .iter()
+                .zip(&y[s..])
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+                / n as f64
+        })
         .collect();
     if r[0] <= 0.0 {
-        return Err(InputError::new(path, None, format!("column `{column}` is constant")));
+        return Err(InputError::new(
+            path,
+            None,
+            format!("column `{column}` is constant"),
+        ));
     }
     Ok(r)
 }

@@ -36,7 +36,12 @@ pub fn run(cfg: &SeaConfig, seed: u64, n: usize) -> (Run, SeaGenerator) {
 /// Sample cross-covariance E[a_{k+s} b_k] (the means are known to be zero).
 pub fn cross_cov(a: &[f64], b: &[f64], s: usize) -> f64 {
     let n = a.len();
-    a[s..].iter().zip(&b[..n - s]).map(|(x, y)| x * y).sum::<f64>() / (n - s) as f64
+    a[s..]
+        .iter()
+        .zip(&b[..n - s])
+        .map(|(x, y)| x * y)
+        .sum::<f64>()
+        / (n - s) as f64
 }
 
 /// Bartlett's large-sample standard error of a sample cross-covariance of two jointly

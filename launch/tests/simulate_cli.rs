@@ -1,0 +1,120 @@
+//! `swellcast simulate` end to end: files, determinism, limits JSON, exit statuses.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_swellcast"))
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("swellcast-simulate-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SMALL: &str = r#"
+dt = 0.05
+[[channel]]
+name = "roll"
+correlation = { kind = "gauss-cos", sigma = 2.0, alpha = 0.05, period = 6.0 }
+noise_sd = 0.003
+[[channel]]
+name = "yaw"
+correlation = { kind = "gauss-cos", sigma = 0.2, alpha = 0.05, period = 8.0 }
+[channel.heading]
+course = 10.0
+drift = { kind = "gauss-cos", sigma = 0.05, alpha = 0.01 }
+"#;
+
+#[test]
+fn writes_series_truth_and_limits_deterministically() {
+    let d = dir("ok");
+    let sea = d.join("sea.toml");
+    std::fs::write(&sea, SMALL).unwrap();
+    let run = |out: &str| {
+        let st = bin()
+            .args([
+                "simulate",
+                "--sea",
+                sea.to_str().unwrap(),
+                "--duration",
+                "10",
+                "--seed",
+                "3",
+            ])
+            .args(["--output", d.join(out).to_str().unwrap()])
+            .args(["--truth", d.join("truth.csv").to_str().unwrap()])
+            .args([
+                "--limits",
+                d.join("limits.json").to_str().unwrap(),
+                "--horizon",
+                "0.25,0.5",
+                "-v",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        String::from_utf8(st.stderr).unwrap()
+    };
+    let stderr = run("a.csv");
+    assert!(stderr.contains("latent roll: order L ="), "{stderr}");
+    run("b.csv");
+    let a = std::fs::read(d.join("a.csv")).unwrap();
+    assert_eq!(
+        a,
+        std::fs::read(d.join("b.csv")).unwrap(),
+        "same seed, same bytes"
+    );
+    let text = String::from_utf8(a).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "t,roll,yaw");
+    assert_eq!(lines.len(), 201);
+    let truth = std::fs::read_to_string(d.join("truth.csv")).unwrap();
+    assert_eq!(truth.lines().next().unwrap(), "t,channel,angle,rate,accel");
+    assert_eq!(truth.lines().count(), 401);
+    let lim: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("limits.json")).unwrap()).unwrap();
+    assert_eq!(lim["limits"].as_array().unwrap().len(), 4);
+    assert!(lim["build"]["latents"][0]["order"].as_u64().unwrap() > 0);
+    assert!(lim["limits"][0]["limit"]["angle_rms"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_configuration_exits_2_naming_the_key_and_leaves_no_output() {
+    let d = dir("bad");
+    for (toml, key) in [
+        ("dt = 0\n[[channel]]\nname = \"r\"\ncorrelation = { kind = \"gauss-cos\", sigma = 1.0, alpha = 0.1 }\n", "dt"),
+        ("dt = 0.05\n[[channel]]\nname = \"r\"\ncorrelation = { kind = \"wobble\" }\n", "channel[0].correlation.kind"),
+        ("dt = 0.05\n[[channel]]\nname = \"r\"\ncorrelation = { kind = \"gauss-cos\", sigma = -1.0, alpha = 0.1 }\n", "channel[0].correlation.sigma"),
+    ] {
+        let sea = d.join("sea.toml");
+        std::fs::write(&sea, toml).unwrap();
+        let out = d.join("out.csv");
+        let st = bin()
+            .args(["simulate", "--sea", sea.to_str().unwrap(), "--duration", "1", "--output", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert_eq!(st.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&st.stderr);
+        assert!(e.contains(key), "{e}");
+        assert!(!out.exists());
+    }
+    let st = bin()
+        .args([
+            "simulate",
+            "--sea",
+            "stormy",
+            "--duration",
+            "1",
+            "--output",
+            "/dev/null",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+}
