@@ -1,0 +1,101 @@
+//! `swellcast-pointing --plan FILE`: predictions in, deck-frame pointing solutions out,
+//! and the pipeline's end-to-end latency (in its heartbeats and in its last log line).
+
+use clap::Parser;
+use iceoryx2::prelude::*;
+use std::time::Duration;
+use swellcast_pointing::latency::Latency;
+use swellcast_pointing::{solve, Roles};
+use swellcast_service_kit::{logging, HeartbeatSender, ServiceArgs, ServiceResult};
+use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc};
+use swellcast_wire::topics::{OUTPUT_QOS, POINTING, PREDICTIONS};
+use swellcast_wire::{beat_flags, now_ns, Heartbeat, PointingSolution, PredictionSet, Role};
+
+fn main() -> std::process::ExitCode {
+    logging::init("pointing");
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!("pointing: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> ServiceResult {
+    let args = ServiceArgs::parse();
+    let plan = args.load_plan()?;
+    let roles = Roles::from_names(plan.channels.iter().map(|c| c.name.as_str()));
+    let (az, el) = (
+        plan.pointing.target_azimuth_deg,
+        plan.pointing.target_elevation_deg,
+    );
+
+    let node = service_node(&plan.prefix, "pointing")?;
+    let out = Outlet::<PointingSolution>::create(&node, POINTING, &OUTPUT_QOS, plan.flow)?;
+    let input = Inlet::<PredictionSet>::create(&node, PREDICTIONS, &OUTPUT_QOS, plan.flow)?;
+    let mut beat = HeartbeatSender::create(&node, Role::Pointing, 0)?;
+    let waitset = WaitSetBuilder::new()
+        .create::<Svc>()
+        .map_err(|e| format!("{e:?}"))?;
+    let in_guard = waitset
+        .attach_notification(&input)
+        .map_err(|e| format!("{e:?}"))?;
+    let beat_guard = waitset
+        .attach_interval(Duration::from_millis(plan.heartbeat_ms))
+        .map_err(|e| format!("{e:?}"))?;
+    let mut latency = Latency::new();
+    let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
+    counters.last_seq = u64::MAX;
+    tracing::info!(?roles, az, el, "pointing ready");
+
+    let r = waitset.wait_and_process(|id| {
+        if id.has_event_from(&in_guard) {
+            input.drain_events();
+            while let Ok(Some(s)) = input.receive() {
+                counters.received += 1;
+                let p = s.payload();
+                if p.is_end_of_stream() {
+                    counters.flags |= beat_flags::END_OF_STREAM;
+                    continue;
+                }
+                latency.record(p.stamps.source_ns, now_ns());
+                let seq = p.seq;
+                match out.publish(|sol| {
+                    solve(p, &roles, az, el, sol);
+                    sol.stamps.pointed_ns = now_ns();
+                }) {
+                    Ok(()) => counters.published += 1,
+                    Err(e) => {
+                        counters.errors += 1;
+                        tracing::warn!("{e}");
+                    }
+                }
+                counters.last_seq = seq;
+            }
+        }
+        if id.has_event_from(&beat_guard) {
+            counters.latency_p50_ns = latency.p50();
+            counters.latency_p99_ns = latency.p99();
+            counters.latency_max_ns = latency.max();
+            counters.latency_count = latency.count();
+            beat.send(&counters);
+        }
+        CallbackProgression::Continue
+    });
+    counters.latency_p50_ns = latency.p50();
+    counters.latency_p99_ns = latency.p99();
+    counters.latency_max_ns = latency.max();
+    counters.latency_count = latency.count();
+    counters.flags |= beat_flags::STOPPING;
+    beat.send(&counters);
+    tracing::info!(
+        samples = latency.count(),
+        p50_us = latency.p50() as f64 / 1e3,
+        p99_us = latency.p99() as f64 / 1e3,
+        max_us = latency.max() as f64 / 1e3,
+        "end-to-end latency (source → pointing)"
+    );
+    r.map_err(|e| format!("event loop: {e:?}"))?;
+    Ok(())
+}

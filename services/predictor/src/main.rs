@@ -1,0 +1,154 @@
+//! `swellcast-predictor --plan FILE`: attitude frames and every channel's parameters
+//! in, prediction sets out. Event-driven; the only timer is the deadline of the frame
+//! at the head of the queue.
+
+use clap::Parser;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use std::time::{Duration, Instant};
+use swellcast_predictor::Predictor;
+use swellcast_service_kit::{logging, HeartbeatSender, ServiceArgs, ServiceResult};
+use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc};
+use swellcast_wire::topics::{
+    params_topic, ATTITUDE, FRAMES_QOS, OUTPUT_QOS, PARAMS_QOS, PREDICTIONS,
+};
+use swellcast_wire::{
+    beat_flags, now_ns, AttitudeFrame, ChannelParams, Flow, Heartbeat, PredictionSet, Role,
+};
+
+fn main() -> std::process::ExitCode {
+    logging::init("predictor");
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!("predictor: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> ServiceResult {
+    let args = ServiceArgs::parse();
+    let plan = args.load_plan()?;
+    let wait_ms = match plan.flow {
+        Flow::Realtime => plan.predictor.deadline_ms,
+        Flow::Lossless => plan.predictor.lossless_wait_ms,
+    };
+    let mut core = Predictor::new(
+        &plan,
+        Duration::from_secs_f64(wait_ms / 1e3),
+        FRAMES_QOS.buffer,
+    )?;
+
+    let node = service_node(&plan.prefix, "predictor")?;
+    let out = Outlet::<PredictionSet>::create(&node, PREDICTIONS, &OUTPUT_QOS, plan.flow)?;
+    // parameters before frames: once the ingest sees this process on ATTITUDE, every
+    // parameter topic is already subscribed (the start gate relies on it)
+    let params: Vec<Inlet<ChannelParams>> = (0..plan.channels.len())
+        .map(|c| Inlet::create(&node, &params_topic(c), &PARAMS_QOS, plan.flow))
+        .collect::<Result<_, _>>()?;
+    let frames = Inlet::<AttitudeFrame>::create(&node, ATTITUDE, &FRAMES_QOS, plan.flow)?;
+    let mut beat = HeartbeatSender::create(&node, Role::Predictor, 0)?;
+
+    let waitset = WaitSetBuilder::new()
+        .create::<Svc>()
+        .map_err(|e| format!("{e:?}"))?;
+    let _frame_guard = waitset
+        .attach_notification(&frames)
+        .map_err(|e| format!("{e:?}"))?;
+    let _param_guards = params
+        .iter()
+        .map(|p| waitset.attach_notification(p))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| format!("{e:?}"))?;
+    let beat_guard = waitset
+        .attach_interval(Duration::from_millis(plan.heartbeat_ms))
+        .map_err(|e| format!("{e:?}"))?;
+    let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
+    counters.last_seq = u64::MAX;
+    tracing::info!(channels = plan.channels.len(), horizons = ?plan.horizons, wait_ms, "predictor ready");
+
+    loop {
+        // make all the progress possible, then sleep until an event or the deadline
+        loop {
+            let mut progress = false;
+            for p in &params {
+                while let Ok(Some(s)) = p.receive() {
+                    core.on_params(s.payload());
+                    progress = true;
+                }
+            }
+            while core.has_room() {
+                match frames.receive() {
+                    Ok(Some(s)) => {
+                        let f = *s.payload();
+                        drop(s);
+                        core.on_frame(f, Instant::now());
+                        progress = true;
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        counters.errors += 1;
+                        tracing::warn!("{e}");
+                        break;
+                    }
+                }
+            }
+            while core.front_due(Instant::now()) {
+                let r = out.publish(|set| {
+                    core.predict_front(set);
+                    set.stamps.predicted_ns = now_ns();
+                    if set.is_end_of_stream() {
+                        counters.flags |= beat_flags::END_OF_STREAM;
+                    }
+                    counters.last_seq = set.seq;
+                });
+                match r {
+                    Ok(()) => counters.published += 1,
+                    Err(e) => {
+                        counters.errors += 1;
+                        tracing::warn!("{e}");
+                    }
+                }
+                progress = true;
+            }
+            if !progress {
+                break;
+            }
+        }
+        counters.received = core.counters.frames;
+        counters.stale = core.counters.stale;
+        counters.rejected = core.counters.rejected;
+        let timeout = core
+            .next_deadline()
+            .map(|d| {
+                d.saturating_duration_since(Instant::now())
+                    .max(Duration::from_micros(50))
+            })
+            .unwrap_or(Duration::MAX);
+        let r = waitset.wait_and_process_once_with_timeout(
+            |id| {
+                if id.has_event_from(&beat_guard) {
+                    beat.send(&counters);
+                }
+                CallbackProgression::Continue
+            },
+            timeout,
+        );
+        frames.drain_events();
+        for p in &params {
+            p.drain_events();
+        }
+        match r {
+            Ok(WaitSetRunResult::AllEventsHandled) => {}
+            Ok(other) => {
+                tracing::info!(?other, "predictor stopping");
+                break;
+            }
+            Err(e) => return Err(format!("event loop: {e:?}").into()),
+        }
+    }
+    counters.flags |= beat_flags::STOPPING;
+    beat.send(&counters);
+    Ok(())
+}

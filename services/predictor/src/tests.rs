@@ -1,0 +1,176 @@
+use super::*;
+use swellcast_model::ModelSpec;
+use swellcast_service_kit::model::params_to_wire;
+use swellcast_wire::ipc::zeroed;
+use swellcast_wire::plan::{
+    ChannelPlan, ModelPlan, PointingPlan, PredictorPlan, SourcePlan, Speed,
+};
+
+fn plan() -> Plan {
+    let ch = |n: &str, circular| ChannelPlan {
+        name: n.into(),
+        circular,
+        model: ModelPlan::default(),
+    };
+    Plan {
+        prefix: "t_".into(),
+        flow: swellcast_wire::Flow::Lossless,
+        dt: 0.05,
+        channels: vec![ch("roll", false), ch("yaw", true)],
+        horizons: vec![0.1, 0.5, 1.0],
+        source: SourcePlan::Csv {
+            path: "x.csv".into(),
+            speed: Speed::Max,
+        },
+        predictor: PredictorPlan {
+            deadline_ms: 5.0,
+            lossless_wait_ms: 2000.0,
+        },
+        pointing: PointingPlan {
+            target_azimuth_deg: 0.0,
+            target_elevation_deg: 30.0,
+        },
+        heartbeat_ms: 1000,
+        wait_for_recorders: 0,
+        start_gate_ms: 1000,
+        gate_attitude_subscribers: 0,
+        gate_prediction_subscribers: 0,
+    }
+}
+
+fn sample(k: u64, c: usize) -> f64 {
+    let t = k as f64 * 0.05;
+    if c == 0 {
+        4.0 * (t * std::f64::consts::TAU / 6.0).sin() + 0.3 * (t * 1.7).cos()
+    } else {
+        (359.0 + 0.8 * t + 0.5 * (t * 0.9).sin()).rem_euclid(360.0)
+    }
+}
+
+fn frame(k: u64) -> AttitudeFrame {
+    let mut f: AttitudeFrame = zeroed();
+    f.seq = k;
+    f.sample_time = k as f64 * 0.05;
+    f.channel_count = 2;
+    f.values[0] = sample(k, 0);
+    f.values[1] = sample(k, 1);
+    f.valid = 0b11;
+    f
+}
+
+/// The predictor fed in the pipeline's order (frame k, then the params through k that
+/// the estimators publish for it) equals the model's offline composition: forecaster.step(z_k,
+/// params_{k−1}) then estimator.update(z_k).
+#[test]
+fn equals_offline_composition_bit_for_bit() {
+    let plan = plan();
+    let mut p = Predictor::new(&plan, Duration::from_secs(10), 32).expect("plan");
+    let specs: Vec<ModelSpec> = plan
+        .channels
+        .iter()
+        .map(|c| spec_for(c, plan.dt).expect("spec"))
+        .collect();
+    let mut est: Vec<Estimator> = specs
+        .iter()
+        .map(|s| Estimator::new(s).expect("spec"))
+        .collect();
+    let mut offline_est: Vec<Estimator> = specs
+        .iter()
+        .map(|s| Estimator::new(s).expect("spec"))
+        .collect();
+    let mut offline_fc: Vec<Forecaster> = specs
+        .iter()
+        .map(|s| Forecaster::new(s, &plan.horizons).expect("spec"))
+        .collect();
+    let mut offline_out = vec![Prediction::default(); 3];
+    let now = Instant::now();
+    for k in 0..800u64 {
+        let f = frame(k);
+        p.on_frame(f, now);
+        assert!(
+            p.front_due(now),
+            "frame {k} must be due once params through k-1 are in"
+        );
+        let mut set: PredictionSet = zeroed();
+        assert!(p.predict_front(&mut set));
+        for c in 0..2 {
+            let params_prev = *offline_est[c].params();
+            offline_fc[c].step(f.values[c], &params_prev, &mut offline_out);
+            offline_est[c].update(f.values[c]);
+            for h in 0..3 {
+                let w = &set.channels[c].horizons[h];
+                let o = &offline_out[h];
+                assert_eq!(
+                    (
+                        w.angle.to_bits(),
+                        w.rate.to_bits(),
+                        w.accel.to_bits(),
+                        w.lo95.to_bits(),
+                        w.hi50.to_bits()
+                    ),
+                    (
+                        o.angle.to_bits(),
+                        o.rate.to_bits(),
+                        o.accel.to_bits(),
+                        o.lo95.to_bits(),
+                        o.hi50.to_bits()
+                    ),
+                    "k {k} channel {c} horizon {h}"
+                );
+            }
+            assert_eq!(set.channels[c].quality & quality::STALE_PARAMS, 0);
+            // the estimator process publishes params through k
+            let mut w: ChannelParams = zeroed();
+            params_to_wire(est[c].update(f.values[c]), k, c as u16, 0, &mut w);
+            p.on_params(&w);
+        }
+        assert_eq!(set.name(0), "roll");
+        assert_eq!(set.name(1), "yaw");
+    }
+    assert_eq!(p.counters.stale, 0);
+}
+
+#[test]
+fn late_channel_is_flagged_stale_after_the_deadline_and_others_are_not() {
+    let plan = plan();
+    let wait = Duration::from_millis(5);
+    let mut p = Predictor::new(&plan, wait, 32).expect("plan");
+    let spec = spec_for(&plan.channels[0], plan.dt).expect("spec");
+    let mut est = Estimator::new(&spec).expect("spec");
+    let t0 = Instant::now();
+    p.on_frame(frame(0), t0);
+    let mut set: PredictionSet = zeroed();
+    assert!(p.front_due(t0));
+    assert!(p.predict_front(&mut set));
+    // only channel 0 delivers its params through 0
+    let mut w: ChannelParams = zeroed();
+    params_to_wire(est.update(frame(0).values[0]), 0, 0, 0, &mut w);
+    p.on_params(&w);
+    p.on_frame(frame(1), t0);
+    assert!(!p.front_due(t0), "channel 1 is missing: wait");
+    assert_eq!(p.next_deadline(), Some(t0 + wait));
+    assert!(p.front_due(t0 + wait), "deadline passed");
+    let mut set: PredictionSet = zeroed();
+    assert!(p.predict_front(&mut set));
+    assert_eq!(set.channels[0].quality & quality::STALE_PARAMS, 0);
+    assert_eq!(set.channels[0].params_through, 0);
+    assert_ne!(set.channels[1].quality & quality::NO_PARAMS, 0);
+    assert_eq!(p.counters.stale, 1);
+}
+
+#[test]
+fn end_of_stream_passes_through_at_once() {
+    let plan = plan();
+    let mut p = Predictor::new(&plan, Duration::from_secs(10), 4).expect("plan");
+    let mut eos = frame(7);
+    eos.status = swellcast_wire::frame_status::END_OF_STREAM;
+    p.on_frame(eos, Instant::now());
+    assert!(p.front_due(Instant::now()));
+    let mut set: PredictionSet = zeroed();
+    assert!(p.predict_front(&mut set));
+    assert!(set.is_end_of_stream());
+    for k in 0..4 {
+        p.on_frame(frame(k), Instant::now());
+    }
+    assert!(!p.has_room(), "bounded queue");
+}
