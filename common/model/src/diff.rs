@@ -96,8 +96,8 @@ impl Differencer {
         }
         let c = diff_coefficients(self.p);
         let mut w = self.hist[0];
-        for i in 0..self.p {
-            w -= c[i] * self.hist[i + 1];
+        for (ci, z) in c.iter().zip(&self.hist[1..]).take(self.p) {
+            w -= ci * z;
         }
         Some(w)
     }

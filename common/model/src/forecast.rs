@@ -200,7 +200,7 @@ impl Forecaster {
             }
         };
         let mut restarted = false;
-        if !(a_k.abs() <= INNOVATION_LIMIT_DEG) {
+        if !a_k.is_finite() || a_k.abs() > INNOVATION_LIMIT_DEG {
             // A corrupted sample (or its aftermath): through a filter whose slowest mode
             // decays as 0.999ᵏ it would spoil forecasts for ~10⁵ samples. Restart it.
             self.counters.resets += 1;
@@ -286,6 +286,8 @@ impl Forecaster {
         }
 
         let (dt, dt2) = (self.dt, self.dt * self.dt);
+        // Indexes five per-horizon arrays in step; an iterator chain would hide that.
+        #[allow(clippy::needless_range_loop)]
         for i in 0..self.n {
             let l = self.steps[i];
             let lf = l as f64;

@@ -49,7 +49,7 @@ pub fn is_invertible(theta: &[f64]) -> bool {
     }
     for m in (1..=q).rev() {
         let k = a[m];
-        if !(k.abs() < 1.0) {
+        if k.is_nan() || k.abs() >= 1.0 {
             return false;
         }
         let d = 1.0 - k * k;

@@ -143,9 +143,7 @@ impl ArRls {
             self.omega.fill(0.0);
             return RlsEvent::Reset;
         }
-        let event = if self.filled < self.m {
-            RlsEvent::Filling
-        } else if !self.initialised && !self.try_initialise() {
+        let event = if self.filled < self.m || (!self.initialised && !self.try_initialise()) {
             RlsEvent::Filling
         } else if self.updates < INFO_START_FACTOR * self.m {
             self.info_step(w)

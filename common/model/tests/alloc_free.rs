@@ -1,24 +1,35 @@
 //! The per-sample calls (estimator update, forecaster step, channel step) must not
 //! allocate: counted with a global allocator wrapper around the system allocator.
+//! The count is per thread, so the test harness's own threads do not disturb it.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::cell::Cell;
 use swellcast_model::*;
 
 struct Counting;
 
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocs() -> u64 {
+    ALLOCS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -33,7 +44,6 @@ fn signal(k: usize) -> f64 {
 
 #[test]
 fn per_sample_calls_do_not_allocate() {
-    // One test function only: the counter is global, and parallel tests would allocate.
     for spec in [
         ModelSpec::paper(0.05, false),
         ModelSpec {
@@ -52,7 +62,7 @@ fn per_sample_calls_do_not_allocate() {
         let mut est = Estimator::new(&spec).unwrap();
         let mut fc = Forecaster::new(&spec, &horizons).unwrap();
         let mut out = [Prediction::default(); 6];
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocs();
         let mut sink = 0.0;
         for k in 0..5000 {
             // Includes the information-form start, rejected samples and repairs.
@@ -62,7 +72,7 @@ fn per_sample_calls_do_not_allocate() {
             fc.step(z, &params, &mut out);
             sink += out[1].sd;
         }
-        let after = ALLOCS.load(Ordering::Relaxed);
+        let after = allocs();
         assert!(sink.is_finite());
         assert_eq!(
             after - before,

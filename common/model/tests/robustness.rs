@@ -92,7 +92,8 @@ fn blow_up_is_reset_counted_and_recovers() {
 
 #[test]
 fn constants_steps_and_quantised_data_stay_finite() {
-    let signals: Vec<(&str, Box<dyn Fn(usize) -> f64>)> = vec![
+    type Signal = Box<dyn Fn(usize) -> f64>;
+    let signals: Vec<(&str, Signal)> = vec![
         ("zero", Box::new(|_| 0.0)),
         ("constant 45", Box::new(|_| 45.0)),
         ("constant 1e6", Box::new(|_| 1e6)),

@@ -1,12 +1,294 @@
-//! `swellcast predict` (not built yet).
+//! `swellcast predict`: run the model over a recorded angle file and write, for every
+//! sample after the warm-up, channel and horizon, the predicted angle, rate and
+//! acceleration with 95 % and 50 % limits (docs/model.md, "The predict command").
+//!
+//! Streaming and constant memory: one row in, one model step per channel, rows out. The
+//! output is written to a temporary file and renamed at the end, so any error (bad line,
+//! bad option) leaves no partial output. Every error names the option, or the file and
+//! line, on one line, and exits 2.
 
 use crate::error::{CliError, CliResult};
+use std::path::{Path, PathBuf};
+use swellcast_csv::{is_circular, PredictionRow, PredictionWriter, SeriesReader};
+use swellcast_model::{
+    horizon_steps, ChannelModel, ModelError, ModelKind, ModelSpec, MAX_AR_ORDER, MAX_DIFF,
+    MAX_HORIZONS, MAX_MA_ORDER,
+};
 
+/// Predict every sample of an angle file (see docs/model.md).
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+#[command(after_long_help = AFTER_HELP)]
+pub struct Args {
+    /// Input angle series: header `t,<channel>[,<channel>…]`, t in seconds, uniformly
+    /// sampled (Δt from the first interval; any interval off by more than 1 % is an
+    /// error), angles in degrees. Channels named `yaw` or `heading` are circular.
+    #[arg(long, value_name = "IN.csv")]
+    pub input: PathBuf,
+    /// Horizons in seconds, comma-separated, at most 16 (e.g. 0.25,0.5,1.0). Each is
+    /// rounded to whole samples, l = round(h/Δt), which must be ≥ 1.
+    #[arg(long, value_name = "H[,H…]")]
+    pub horizon: String,
+    /// Output file: header `t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50`, one
+    /// row per sample after the warm-up (20 s), channel (input order) and horizon (given
+    /// order); each row predicts t + horizon from the samples up to and including t.
+    #[arg(long, value_name = "OUT.csv")]
+    pub output: PathBuf,
+    /// Model: `paper` = ARIMA(0,p,q) from the RLS AR(M) on Δᵖz (Liu Feng-qi §2–4).
+    #[arg(long, value_name = "NAME", default_value = "paper")]
+    pub model: String,
+    /// Differencing order p of W = Δᵖz, 1..=3 [default: the model's; paper: 3].
+    #[arg(long, value_name = "P")]
+    pub diff: Option<String>,
+    /// AR order M of the RLS model on W, 1..=64 [default: the model's; paper: 5].
+    #[arg(long, value_name = "M")]
+    pub ar_order: Option<String>,
+    /// MA order q of the prediction form (eq. 9), 1..=8 [default: the model's; paper: 2].
+    #[arg(long, value_name = "Q")]
+    pub ma_order: Option<String>,
+    /// RLS forgetting factor λ in (0, 1]; 1 is the paper's growing memory, 0.999 at
+    /// 20 Hz remembers ~50 s [default: 1].
+    #[arg(long, value_name = "L")]
+    pub forgetting: Option<String>,
+}
 
-pub fn run(_args: Args) -> CliResult {
-    Err(CliError::runtime(
-        "`swellcast predict` is not implemented yet",
-    ))
+const AFTER_HELP: &str = "\
+Columns: angle in degrees (wrapped into [0, 360) for yaw/heading), rate in °/s, accel in
+°/s², lo/hi = angle ∓ 1.96·sd (95 %) and ∓ 0.674·sd (50 %) with sd = √V(l) (eqs. 17, 18;
+limits are not wrapped). Rate and acceleration are the derivatives of the forecast's
+eventual polynomial (eq. 14) at the horizon: zero acceleration for p = 2, zero rate for
+p = 1. Bad input exits 2 with `FILE:LINE: message` and writes nothing.
+
+Example:
+  swellcast predict --input ship.csv --horizon 0.25,0.5,1.0 --output pred.csv";
+
+/// The model options as given, before Δt is known.
+struct Options {
+    kind: ModelKind,
+    horizons: Vec<f64>,
+    diff: Option<usize>,
+    ar_order: Option<usize>,
+    ma_order: Option<usize>,
+    forgetting: Option<f64>,
+}
+
+pub fn run(args: Args) -> CliResult {
+    let opts = parse_options(&args)?;
+    // Check the model options once, independent of the file (Δt = 1 s placeholder).
+    spec_for(&opts, 1.0, false)
+        .validate()
+        .map_err(option_error)?;
+
+    let input = &args.input;
+    let mut reader = SeriesReader::open(input).map_err(|e| CliError::input(e.to_string()))?;
+    let channels: Vec<String> = reader.channels().to_vec();
+    let mut first = vec![0.0; channels.len()];
+    let mut second = vec![0.0; channels.len()];
+    let read = |r: &mut SeriesReader, v: &mut [f64]| {
+        r.next_row(v).map_err(|e| CliError::input(e.to_string()))
+    };
+    let (Some(t0), Some(t1)) = (
+        read(&mut reader, &mut first)?,
+        read(&mut reader, &mut second)?,
+    ) else {
+        return Err(CliError::input(format!(
+            "{}: need at least 2 samples to infer the sampling interval, found {}",
+            input.display(),
+            reader.rows()
+        )));
+    };
+    let dt = reader.dt().unwrap_or(t1 - t0);
+    for &h in &opts.horizons {
+        horizon_steps(h, dt).map_err(|e| {
+            CliError::input(format!(
+                "--horizon: {e} (Δt = {dt} s in {})",
+                input.display()
+            ))
+        })?;
+    }
+    let mut models = Vec::with_capacity(channels.len());
+    for name in &channels {
+        let spec = spec_for(&opts, dt, is_circular(name));
+        models.push(ChannelModel::new(&spec, &opts.horizons).map_err(option_error)?);
+    }
+
+    let mut out = PredictionWriter::create(&args.output)
+        .map_err(|e| CliError::runtime(format!("{}: cannot create: {e}", args.output.display())))?;
+    let write_err = |e: std::io::Error| {
+        CliError::runtime(format!("{}: write failed: {e}", args.output.display()))
+    };
+    let mut rows_out: u64 = 0;
+    let mut step_row = |t: f64, values: &[f64], out: &mut PredictionWriter| -> CliResult {
+        for ((model, name), &z) in models.iter_mut().zip(&channels).zip(values) {
+            model.step(z);
+            if !model.is_warm() {
+                continue;
+            }
+            for p in model.predictions() {
+                out.write(&PredictionRow {
+                    t,
+                    channel: name,
+                    horizon: p.horizon_s,
+                    angle: p.angle,
+                    rate: p.rate,
+                    accel: p.accel,
+                    lo95: p.lo95,
+                    hi95: p.hi95,
+                    lo50: p.lo50,
+                    hi50: p.hi50,
+                })
+                .map_err(write_err)?;
+                rows_out += 1;
+            }
+        }
+        Ok(())
+    };
+    step_row(t0, &first, &mut out)?;
+    step_row(t1, &second, &mut out)?;
+    let mut values = first;
+    while let Some(t) = read(&mut reader, &mut values)? {
+        step_row(t, &values, &mut out)?;
+    }
+    out.finish().map_err(write_err)?;
+    report(
+        input,
+        &args.output,
+        &channels,
+        &models,
+        reader.rows(),
+        rows_out,
+    );
+    Ok(())
+}
+
+/// Logs what the models survived (repairs, resets) so a run's numerics can be audited.
+fn report(
+    input: &Path,
+    output: &Path,
+    channels: &[String],
+    models: &[ChannelModel],
+    rows_in: u64,
+    rows_out: u64,
+) {
+    for (name, m) in channels.iter().zip(models) {
+        let (e, f) = m.counters();
+        tracing::info!(
+            channel = %name,
+            repairs = e.repairs,
+            resets = e.resets + f.resets,
+            fallbacks = e.fallbacks,
+            "model events"
+        );
+    }
+    tracing::info!(
+        input = %input.display(),
+        output = %output.display(),
+        rows_in,
+        rows_out,
+        "predict done"
+    );
+}
+
+fn spec_for(opts: &Options, dt: f64, circular: bool) -> ModelSpec {
+    let mut spec = ModelSpec::for_kind(opts.kind, dt, circular);
+    if let Some(p) = opts.diff {
+        spec.diff = p;
+    }
+    if let Some(m) = opts.ar_order {
+        spec.ar_order = m;
+    }
+    if let Some(q) = opts.ma_order {
+        spec.ma_order = q;
+    }
+    if let Some(l) = opts.forgetting {
+        spec.forgetting = l;
+    }
+    spec
+}
+
+/// A model error caused by an option value, named by its command-line flag.
+fn option_error(e: ModelError) -> CliError {
+    match e {
+        ModelError::Spec { field, msg } => {
+            let flag = match field {
+                "diff" => "--diff",
+                "ar_order" => "--ar-order",
+                "ma_order" => "--ma-order",
+                "forgetting" => "--forgetting",
+                other => other,
+            };
+            CliError::input(format!("{flag}: {msg}"))
+        }
+        other => CliError::input(format!("--horizon: {other}")),
+    }
+}
+
+fn parse_options(args: &Args) -> Result<Options, CliError> {
+    let kind = ModelKind::from_name(&args.model).ok_or_else(|| {
+        let known: Vec<&str> = ModelKind::ALL.iter().map(|(n, _)| *n).collect();
+        CliError::input(format!(
+            "--model: unknown model `{}` (known: {})",
+            args.model,
+            known.join(", ")
+        ))
+    })?;
+    let horizons = parse_horizons(&args.horizon)?;
+    Ok(Options {
+        kind,
+        horizons,
+        diff: parse_int(&args.diff, "--diff", MAX_DIFF)?,
+        ar_order: parse_int(&args.ar_order, "--ar-order", MAX_AR_ORDER)?,
+        ma_order: parse_int(&args.ma_order, "--ma-order", MAX_MA_ORDER)?,
+        forgetting: match &args.forgetting {
+            None => None,
+            Some(s) => Some(
+                s.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|l| *l > 0.0 && *l <= 1.0)
+                    .ok_or_else(|| {
+                        CliError::input(format!("--forgetting: `{s}` is not a number in (0, 1]"))
+                    })?,
+            ),
+        },
+    })
+}
+
+fn parse_int(v: &Option<String>, flag: &str, max: usize) -> Result<Option<usize>, CliError> {
+    match v {
+        None => Ok(None),
+        Some(s) => s
+            .trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (1..=max).contains(n))
+            .map(Some)
+            .ok_or_else(|| {
+                CliError::input(format!("{flag}: `{s}` is not an integer in 1..={max}"))
+            }),
+    }
+}
+
+fn parse_horizons(s: &str) -> Result<Vec<f64>, CliError> {
+    let bad = |msg: String| CliError::input(format!("--horizon: {msg}"));
+    let mut out = Vec::new();
+    for part in s.split(',') {
+        let h: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{}` is not a number of seconds", part.trim())))?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(bad(format!(
+                "`{}` is not a positive number of seconds",
+                part.trim()
+            )));
+        }
+        out.push(h);
+    }
+    if out.len() > MAX_HORIZONS {
+        return Err(bad(format!(
+            "{} horizons given, at most {MAX_HORIZONS}",
+            out.len()
+        )));
+    }
+    Ok(out)
 }

@@ -1,0 +1,283 @@
+//! `swellcast predict` end to end: the output contract, agreement with the library bit for
+//! bit, and every kind of bad input (exit 2, one-line located error, no output file).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use swellcast_model::{ChannelModel, ModelSpec};
+
+const DT: f64 = 0.05;
+
+fn dir(test: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("predict_cli_{test}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn swellcast(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swellcast"))
+        .args(args)
+        .output()
+        .expect("run swellcast")
+}
+
+fn roll(k: usize) -> f64 {
+    let t = k as f64 * DT;
+    5.0 * (t * 0.8).sin() + 1.5 * (t * 1.3 + 0.5).sin()
+}
+
+fn heading(k: usize) -> f64 {
+    (355.0 + 2.0 * k as f64 * DT + (k as f64 * DT).sin()).rem_euclid(360.0)
+}
+
+/// `t,roll,heading` for `n` samples, values printed in shortest round-trip form.
+fn write_input(path: &Path, n: usize) {
+    let mut s = String::from("t,roll,heading\n");
+    for k in 0..n {
+        s += &format!("{},{},{}\n", k as f64 * DT, roll(k), heading(k));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+fn run_predict(input: &Path, output: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "predict",
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+    ];
+    if !extra.contains(&"--horizon") {
+        args.extend_from_slice(&["--horizon", "0.25,1.0,0.5"]);
+    }
+    args.extend_from_slice(extra);
+    swellcast(&args)
+}
+
+#[test]
+fn output_follows_the_contract_and_equals_the_library() {
+    let d = dir("contract");
+    let (input, output) = (d.join("in.csv"), d.join("out.csv"));
+    let n = 1200;
+    write_input(&input, n);
+    let r = run_predict(&input, &output, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&output).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+
+    // The same computation through the library: rows from the end of warm-up on, ordered
+    // by t, then channel (input order), then horizon (given order), numbers bit-exact.
+    let horizons = [0.25, 1.0, 0.5];
+    let mut models = [
+        ChannelModel::new(&ModelSpec::paper(DT, false), &horizons).unwrap(),
+        ChannelModel::new(&ModelSpec::paper(DT, true), &horizons).unwrap(),
+    ];
+    let mut expected = Vec::new();
+    let mut first_t = None;
+    for k in 0..n {
+        let t = k as f64 * DT;
+        for (c, (model, name)) in models.iter_mut().zip(["roll", "heading"]).enumerate() {
+            let z = if c == 0 { roll(k) } else { heading(k) };
+            let preds = model.step(z).to_vec();
+            if model.is_warm() {
+                first_t.get_or_insert(t);
+                for p in preds {
+                    expected.push((t, name, p));
+                }
+            }
+        }
+    }
+    let first_t = first_t.unwrap();
+    assert!(first_t <= 30.0, "warm-up ends at {first_t} s");
+    assert_eq!(rows.len(), expected.len());
+    assert_eq!(rows.len(), (n - (first_t / DT).round() as usize) * 2 * 3);
+    for (row, (t, name, p)) in rows.iter().zip(&expected) {
+        let num = |i: usize| row[i].parse::<f64>().unwrap();
+        assert_eq!(row.len(), 10);
+        assert_eq!((num(0), row[1], num(2)), (*t, *name, p.horizon_s));
+        let got = [num(3), num(4), num(5), num(6), num(7), num(8), num(9)];
+        let want = [p.angle, p.rate, p.accel, p.lo95, p.hi95, p.lo50, p.hi50];
+        assert_eq!(got, want, "row {row:?}");
+        if *name == "heading" {
+            assert!((0.0..360.0).contains(&got[0]));
+        }
+    }
+    // And the predictions are predictions: the 0.25 s roll forecast tracks the truth.
+    let mut se = 0.0;
+    let mut count = 0;
+    for (t, name, p) in &expected {
+        let k = (t / DT).round() as usize + 5;
+        if *name == "roll" && p.horizon_s == 0.25 && k < n {
+            se += (p.angle - roll(k)).powi(2);
+            count += 1;
+        }
+    }
+    let rms = (se / count as f64).sqrt();
+    assert!(rms < 0.05, "0.25 s roll RMS error {rms}°");
+}
+
+#[test]
+fn options_change_the_model() {
+    let d = dir("options");
+    let input = d.join("in.csv");
+    write_input(&input, 700);
+    let (a, b) = (d.join("a.csv"), d.join("b.csv"));
+    assert!(run_predict(&input, &a, &[]).status.success());
+    let r = run_predict(
+        &input,
+        &b,
+        &[
+            "--model",
+            "paper",
+            "--diff",
+            "2",
+            "--ar-order",
+            "8",
+            "--ma-order",
+            "3",
+            "--forgetting",
+            "0.999",
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (ta, tb) = (
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap(),
+    );
+    assert_eq!(ta.lines().count(), tb.lines().count());
+    assert_ne!(ta, tb);
+}
+
+/// Runs predict on `content` and checks the bad-input contract; returns stderr.
+fn expect_input_error(test: &str, content: &str, extra: &[&str], needle: &str) -> String {
+    let d = dir(test);
+    let (input, output) = (d.join("in.csv"), d.join("out.csv"));
+    std::fs::write(&input, content).unwrap();
+    let r = run_predict(&input, &output, extra);
+    let err = String::from_utf8_lossy(&r.stderr).to_string();
+    assert_eq!(r.status.code(), Some(2), "{test}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{test}: not one line: {err}"
+    );
+    assert!(err.contains(needle), "{test}: `{needle}` not in {err}");
+    assert!(!output.exists(), "{test}: partial output left behind");
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n != "in.csv")
+        .collect();
+    assert!(leftovers.is_empty(), "{test}: left {leftovers:?}");
+    err
+}
+
+/// A valid file of `n` rows with line `bad_line` (1-based, header = 1) replaced.
+fn with_bad_line(n: usize, bad_line: usize, replacement: &str) -> String {
+    let mut s = String::from("t,roll\n");
+    for k in 0..n {
+        if k + 2 == bad_line {
+            s += replacement;
+            s.push('\n');
+        } else {
+            s += &format!("{},{}\n", k as f64 * DT, roll(k));
+        }
+    }
+    s
+}
+
+#[test]
+fn bad_files_name_file_and_line_exit_2_and_write_nothing() {
+    // Errors late in the file (line 900, after output rows would have been written)
+    // prove that no partial output survives.
+    let cases = [
+        (
+            "missing_header",
+            "0,1.0\n0.05,1.1\n".to_string(),
+            "in.csv:1:",
+        ),
+        ("empty_file", String::new(), "in.csv:1:"),
+        (
+            "non_numeric",
+            with_bad_line(1000, 900, "44.9,abc"),
+            "in.csv:900:",
+        ),
+        (
+            "empty_field",
+            with_bad_line(1000, 900, "44.9,"),
+            "in.csv:900:",
+        ),
+        ("nan", with_bad_line(1000, 900, "44.9,NaN"), "in.csv:900:"),
+        ("inf", with_bad_line(1000, 900, "44.9,inf"), "in.csv:900:"),
+        (
+            "time_not_increasing",
+            with_bad_line(1000, 900, "10.0,1.0"),
+            "in.csv:900:",
+        ),
+        (
+            "irregular",
+            with_bad_line(1000, 900, "44.93,1.0"),
+            "in.csv:900:",
+        ),
+        (
+            "field_count",
+            with_bad_line(1000, 900, "44.9,1.0,2.0"),
+            "in.csv:900:",
+        ),
+        ("one_row", "t,roll\n0,1.0\n".to_string(), "in.csv"),
+    ];
+    for (name, content, needle) in cases {
+        expect_input_error(name, &content, &[], needle);
+    }
+}
+
+#[test]
+fn bad_option_values_are_one_line_errors_with_exit_2() {
+    let good = with_bad_line(100, 0, "");
+    let cases: [(&str, &[&str], &str); 9] = [
+        ("model", &["--model", "nonsense"], "--model"),
+        ("diff_range", &["--diff", "4"], "--diff"),
+        ("diff_text", &["--diff", "x"], "--diff"),
+        ("ar_zero", &["--ar-order", "0"], "--ar-order"),
+        ("ma_big", &["--ma-order", "9"], "--ma-order"),
+        ("forgetting_big", &["--forgetting", "1.5"], "--forgetting"),
+        ("forgetting_zero", &["--forgetting", "0"], "--forgetting"),
+        ("horizon_sub_sample", &["--horizon", "0.01"], "--horizon"),
+        ("horizon_text", &["--horizon", "0.5,soon"], "--horizon"),
+    ];
+    for (name, extra, needle) in cases {
+        expect_input_error(name, &good, extra, needle);
+    }
+}
+
+#[test]
+fn help_explains_every_option_with_defaults() {
+    let r = swellcast(&["predict", "--help"]);
+    assert!(r.status.success());
+    let help = String::from_utf8_lossy(&r.stdout);
+    for needle in [
+        "--input",
+        "--horizon",
+        "--output",
+        "--model",
+        "--diff",
+        "--ar-order",
+        "--ma-order",
+        "--forgetting",
+        "[default: paper]",
+        "paper: 3",
+        "paper: 5",
+        "paper: 2",
+        "[default: 1]",
+    ] {
+        assert!(
+            help.contains(needle),
+            "`{needle}` missing from help:\n{help}"
+        );
+    }
+}
