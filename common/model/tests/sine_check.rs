@@ -76,35 +76,43 @@ fn paper_sine_check_errors_stay_below_the_quadratic_forecast_limit() {
     assert!(e.accel < AMP * w * w * wh, "accel {}", e.accel);
 }
 
+/// The findings docs/model.md reports beside the headline figures: on a pure sine the
+/// truncated MA(2) of eq. (9) is non-invertible at almost every update (W = Δ³z is a sine,
+/// whose AR has unit roots), more MA terms help only a little, and p = 2 (an eventually
+/// linear forecast) is several times worse. Printed with --nocapture.
 #[test]
-#[ignore = "exploration for docs/model.md"]
-fn explore_sine_variants() {
-    for (p, m, q) in [
-        (3, 5, 2),
-        (3, 5, 3),
-        (3, 5, 4),
-        (2, 5, 2),
-        (3, 2, 2),
-        (3, 8, 4),
-    ] {
-        let mut spec = ModelSpec::paper(DT, false);
-        spec.diff = p;
-        spec.ar_order = m;
-        spec.ma_order = q;
+fn sine_variants_behave_as_documented() {
+    let w = std::f64::consts::TAU / PERIOD;
+    let run = |p: usize, m: usize, q: usize| {
+        let spec = ModelSpec {
+            diff: p,
+            ar_order: m,
+            ma_order: q,
+            ..ModelSpec::paper(DT, false)
+        };
         let e = sine_errors(spec, 120.0);
         let mut model = ChannelModel::new(&spec, &[0.5]).unwrap();
-        let w = std::f64::consts::TAU / PERIOD;
         for k in 0..2400 {
             model.step(AMP * (w * k as f64 * DT).sin());
         }
+        let (est, _) = model.counters();
         println!(
-            "p={p} M={m} q={q}: angle {:.3e} rate {:.3e} accel {:.3e}; θ = {:?}, alpha = {:?}, counters {:?}",
-            e.angle,
-            e.rate,
-            e.accel,
-            model.params().theta(),
-            model.params().alpha(),
-            model.counters()
+            "p={p} M={m} q={q}: RMS angle {:.3e}° rate {:.3e}°/s accel {:.3e}°/s²; {est:?}",
+            e.angle, e.rate, e.accel
+        );
+        (e, est)
+    };
+    let (paper, est) = run(3, 5, 2);
+    assert!(est.repairs > 2300, "{est:?}");
+    for q in [3, 4] {
+        let (e, _) = run(3, 5, q);
+        assert!(
+            e.angle <= paper.angle && e.angle >= 0.75 * paper.angle,
+            "q = {q}"
         );
     }
+    let (p2, _) = run(2, 5, 2);
+    assert!(p2.angle > 3.0 * paper.angle);
+    let (m8, _) = run(3, 8, 4);
+    assert!(m8.angle < paper.angle);
 }
