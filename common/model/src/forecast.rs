@@ -296,6 +296,8 @@ impl Forecaster {
             } else {
                 poly.value(lf)
             };
+            // Extrapolating an absurd path far out can overflow: hold z_K instead.
+            let raw = if raw.is_finite() { raw } else { z };
             let angle = if self.circular { wrap_360(raw) } else { raw };
             // Bounded so that the limits below stay finite.
             let sd = if var[i].is_finite() {

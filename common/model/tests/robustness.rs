@@ -206,3 +206,29 @@ fn the_papers_non_invertible_estimate_is_repaired_and_the_filter_stays_stable() 
         "the unrepaired filter should diverge ({naive_max})"
     );
 }
+
+#[test]
+fn absurd_but_finite_magnitudes_never_produce_non_finite_output() {
+    // Samples near f64::MAX overflow every intermediate (3z, W², ωᵀPω, l²·b2): the model
+    // must still answer with finite numbers, counting resets, and keep running.
+    let spec = ModelSpec::paper(DT, false);
+    let mut m = ChannelModel::new(&spec, &[0.05, 1.0, 500.0]).unwrap();
+    for k in 0..3000 {
+        let z = match k % 500 {
+            100 => f64::MAX,
+            101 => -f64::MAX,
+            102 => 1e300,
+            _ => sea(k),
+        };
+        let p = m.step(z).to_vec();
+        for p in &p {
+            for v in [
+                p.angle, p.rate, p.accel, p.sd, p.lo95, p.hi95, p.lo50, p.hi50,
+            ] {
+                assert!(v.is_finite(), "sample {k}: {p:?}");
+            }
+        }
+    }
+    let (e, f) = m.counters();
+    assert!(e.resets > 0 && f.resets > 0, "{e:?} {f:?}");
+}
