@@ -44,6 +44,11 @@ pub struct Args {
     /// Seconds at the start that are not scored (warm-up and convergence).
     #[arg(long, value_name = "S", default_value_t = 60.0)]
     pub skip: f64,
+    /// Override fields of the direct model's spec, KEY=VALUE[,…] (stencil, accel_stencil,
+    /// dense, box_growth, box_first, span_s, forgetting, residual_tau_s, warmup_s): for
+    /// experiments; the defaults are the measured choice.
+    #[arg(long, value_name = "K=V[,…]")]
+    pub tune: Option<String>,
     /// Print JSON (one array of rows) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -78,6 +83,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let cfg = SeaConfig::load(&args.sea).map_err(|e| CliError::input(format!("--sea: {e}")))?;
     let channels = select_channels(&cfg, args.channel.as_deref())?;
+    let tune = parse_tune(args.tune.as_deref())?;
     let rows = simulate_and_score(
         &cfg,
         args.seed,
@@ -86,6 +92,7 @@ pub fn run(args: Args) -> CliResult {
         &horizons,
         &models,
         &channels,
+        &tune,
     )?;
     if args.json {
         let s =
@@ -146,6 +153,22 @@ fn parse_models(s: &str) -> Result<Vec<&'static str>, CliError> {
     Ok(out)
 }
 
+fn parse_tune(s: Option<&str>) -> Result<Vec<(String, f64)>, CliError> {
+    let Some(s) = s else { return Ok(Vec::new()) };
+    s.split(',')
+        .map(|kv| {
+            let (k, v) = kv
+                .split_once('=')
+                .ok_or_else(|| CliError::input(format!("--tune: `{kv}` is not KEY=VALUE")))?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| CliError::input(format!("--tune: `{v}` is not a number")))?;
+            Ok((k.trim().to_string(), v))
+        })
+        .collect()
+}
+
 fn select_channels(cfg: &SeaConfig, filter: Option<&str>) -> Result<Vec<usize>, CliError> {
     match filter {
         None => Ok((0..cfg.channels.len()).collect()),
@@ -178,6 +201,7 @@ fn simulate_and_score(
     horizons: &[f64],
     models: &[&'static str],
     channels: &[usize],
+    tune: &[(String, f64)],
 ) -> Result<Vec<Row>, CliError> {
     let dt = cfg.dt;
     let steps: Vec<usize> = horizons
@@ -195,7 +219,7 @@ fn simulate_and_score(
     for m in models {
         let mut per = Vec::new();
         for &c in channels {
-            per.push(Runner::new(m, dt, circular[c], horizons).map_err(CliError::input)?);
+            per.push(Runner::new(m, dt, circular[c], horizons, tune).map_err(CliError::input)?);
         }
         runners.push(per);
     }

@@ -16,7 +16,7 @@
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::{dot, SharedGain};
-use super::stencil;
+use super::stencil::{self, Stencils};
 use super::unwrap::Unwrapper;
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_STEPS};
 
@@ -70,7 +70,9 @@ pub struct DirectEstimator {
     layout: Layout,
     n: usize,
     steps: usize,
-    stencil: usize,
+    /// Steps beyond the longest reported horizon used only by the stencils.
+    reach: usize,
+    stencils: Box<Stencils>,
     unwrap: Unwrapper,
     regs: Regressors,
     rls: SharedGain,
@@ -118,7 +120,13 @@ impl DirectEstimator {
             layout,
             n,
             steps: spec.steps,
-            stencil: spec.stencil,
+            reach: spec.reach(),
+            stencils: Box::new(Stencils::new(
+                spec.steps,
+                spec.stencil,
+                spec.accel_stencil,
+                spec.dt,
+            )),
             unwrap: Unwrapper::default(),
             regs: Regressors::new(layout),
             rls: SharedGain::new(n, spec.forgetting, 1e4),
@@ -222,7 +230,7 @@ impl DirectEstimator {
             self.hold[s][h] = y;
             self.model_var[h - 1].push(e_oos * e_oos);
             self.hold_var[h - 1].push(y * y);
-            if h == self.steps - 2 * self.stencil {
+            if h == self.steps - self.reach {
                 self.quick_model.push(e_oos * e_oos);
                 self.quick_hold.push(y * y);
             }
@@ -276,14 +284,13 @@ impl DirectEstimator {
     }
 
     fn derivative_errors(&mut self, s: usize) {
-        let dt = self.spec.dt;
-        for h in 1..=self.steps - 2 * self.stencil {
-            let (r, a) = stencil::taps(h, stencil::half_step(h, self.stencil), dt);
+        for h in 1..=self.steps - self.reach {
+            let (r, a) = (self.stencils.rate(h), self.stencils.accel(h));
             let (e, y) = (&self.err[s], &self.hold[s]);
-            let er = stencil::apply(&r, |m| e[m]);
-            let ea = stencil::apply(&a, |m| e[m]);
-            let yr = stencil::apply(&r, |m| y[m]);
-            let ya = stencil::apply(&a, |m| y[m]);
+            let er = stencil::apply(r, |m| e[m]);
+            let ea = stencil::apply(a, |m| e[m]);
+            let yr = stencil::apply(r, |m| y[m]);
+            let ya = stencil::apply(a, |m| y[m]);
             self.model_rate[h - 1].push(er * er);
             self.model_accel[h - 1].push(ea * ea);
             self.hold_rate[h - 1].push(yr * yr);
@@ -294,7 +301,7 @@ impl DirectEstimator {
     /// The model's own checks: finite numbers, no divergence against the hold, and the
     /// model beating the hold at the longest horizon; otherwise fall back, flagged.
     fn check(&mut self, finite: bool) {
-        let h = self.steps - 2 * self.stencil - 1;
+        let h = self.steps - self.reach - 1;
         let (m, hold) = (self.model_var[h].mean, self.hold_var[h].mean);
         let diverged = self.model_var[h].weight > 0.5 && m > DIVERGED * hold.max(f64::MIN_POSITIVE);
         if !finite || !m.is_finite() || diverged {
@@ -351,7 +358,6 @@ impl DirectEstimator {
         let nv = self.noise.mean.max(0.0);
         self.params.noise_sd = nv.sqrt();
         let hold = self.params.uses_fallback();
-        let dt = self.spec.dt;
         let clean = |raw: f64, noise: f64| (raw - noise).max(FLOOR * raw).sqrt();
         for h in 1..=self.steps {
             let i = h - 1;
@@ -360,7 +366,7 @@ impl DirectEstimator {
             } else {
                 (self.model_var[i], self.model_rate[i], self.model_accel[i])
             };
-            let (tr, ta) = stencil::taps(h, stencil::half_step(h, self.stencil), dt);
+            let (tr, ta) = (self.stencils.rate(h), self.stencils.accel(h));
             let sd = |e: Ewma, noise: f64| {
                 if e.weight > 0.0 {
                     clean(e.mean, noise)
@@ -370,8 +376,8 @@ impl DirectEstimator {
             };
             self.params.sd_angle[i] = sd(v, nv);
             // Noise in the measured error path: n_{t+h±k} (and n_{t+h}).
-            self.params.sd_rate[i] = sd(r, stencil::noise_gain(&tr) * nv);
-            self.params.sd_accel[i] = sd(a, stencil::noise_gain(&ta) * nv);
+            self.params.sd_rate[i] = sd(r, stencil::noise_gain(tr) * nv);
+            self.params.sd_accel[i] = sd(a, stencil::noise_gain(ta) * nv);
         }
     }
 }

@@ -3,8 +3,7 @@
 //! estimated through K − 1, as the pipeline's predictor process does.
 //!
 //! Angle at horizon h: z_K + φ_Kᵀβ_h. Rate and acceleration: central differences of
-//! that predicted path, five-point stencils across h ± k, h ± 2k ([`super::stencil`]; the path at
-//! 0 is z_K) — the same as regressing the differenced targets. Limits: Gaussian
+//! that predicted path by five-point stencils across horizons ([`super::stencil`]) — the same as regressing the differenced targets. Limits: Gaussian
 //! quantiles (1.96, 0.674) of the published out-of-sample sd, as in the paper's
 //! eq. (18) but with an honest sd. The reliability horizon is the longest horizon whose
 //! 95 % half-width stays within the spec's tolerance at every shorter horizon.
@@ -12,7 +11,7 @@
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::dot;
-use super::stencil;
+use super::stencil::{self, Stencils};
 use super::unwrap::{wrap_360, Unwrapper};
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED};
 
@@ -48,6 +47,7 @@ pub struct DirectForecaster {
     count: usize,
     phi: [f64; MAX_REGRESSORS],
     rejected: u64,
+    stencils: Box<Stencils>,
 }
 
 impl DirectForecaster {
@@ -72,8 +72,14 @@ impl DirectForecaster {
             count: horizons_s.len(),
             phi: [0.0; MAX_REGRESSORS],
             rejected: 0,
+            stencils: Box::new(Stencils::new(
+                spec.steps,
+                spec.stencil,
+                spec.accel_stencil,
+                spec.dt,
+            )),
         };
-        let max = spec.steps - 2 * spec.stencil;
+        let max = spec.steps - spec.reach();
         for (i, &h) in horizons_s.iter().enumerate() {
             let l = (h / spec.dt).round();
             if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
@@ -134,13 +140,11 @@ impl DirectForecaster {
             flags |= DirectFlags::WARMING_UP;
         }
         let reliable = self.reliable_horizon(params);
-        let dt = self.spec.dt;
         for (i, o) in out.iter_mut().take(self.count).enumerate() {
             let h = self.steps[i];
-            let (tr, ta) = stencil::taps(h, stencil::half_step(h, self.spec.stencil), dt);
             let p0 = self.path(h, params, hold);
-            let rate = stencil::apply(&tr, |m| self.path(m, params, hold));
-            let accel = stencil::apply(&ta, |m| self.path(m, params, hold));
+            let rate = stencil::apply(self.stencils.rate(h), |m| self.path(m, params, hold));
+            let accel = stencil::apply(self.stencils.accel(h), |m| self.path(m, params, hold));
             let mut angle = z + p0;
             if self.spec.circular {
                 angle = wrap_360(angle);
@@ -166,7 +170,7 @@ impl DirectForecaster {
     }
 
     fn reliable_horizon(&self, params: &DirectParams) -> f64 {
-        let max = (params.steps as usize).saturating_sub(2 * self.spec.stencil);
+        let max = (params.steps as usize).saturating_sub(self.spec.reach());
         let mut best = 0;
         for h in 1..=max {
             if Z95 * params.sd_angle[h - 1] <= self.spec.tolerance_deg {

@@ -10,7 +10,7 @@
 //! coefficients are updated when its target arrives, h samples later ([`estimator`]).
 //!
 //! The regressors are the level, recent differences `z_t − z_{t−k}` (k = 1..7) and
-//! differences to *box averages* of the past out to ~28 s: averaging over each box keeps
+//! differences to *box averages* of the past out to ~36 s: averaging over each box keeps
 //! the narrow-band sea and averages the white sensor noise, which sparse point lags
 //! cannot do (measured: 1.3–2.4× the Wiener limit with point lags, ≤ 1.13× with boxes,
 //! see docs/skill.md).
@@ -39,7 +39,7 @@ pub use params::{DirectFlags, DirectParams};
 pub use spec::{DirectSpec, DirectSpecError};
 
 /// Most regressors φ may have (constant + level + dense differences + boxes).
-pub const MAX_REGRESSORS: usize = 48;
+pub const MAX_REGRESSORS: usize = 64;
 /// Most whole-sample horizons the estimator keeps (3.2 s at 20 Hz, including the rate
 /// stencil's margin).
 pub const MAX_STEPS: usize = 64;

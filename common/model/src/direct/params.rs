@@ -1,7 +1,7 @@
 //! [`DirectParams`]: what the estimator publishes and the forecaster consumes.
 //!
 //! Fixed-size and `Copy` so the pipeline's estimator can publish it as-is in shared
-//! memory: β is MAX_STEPS × MAX_REGRESSORS f64 plus three sd vectors, about 26 KB
+//! memory: β is MAX_STEPS × MAX_REGRESSORS f64 plus three sd vectors, about 34 KB
 //! (`size_of::<DirectParams>()`, asserted in the tests).
 
 use super::{MAX_REGRESSORS, MAX_STEPS};
@@ -66,7 +66,7 @@ mod tests {
     #[test]
     fn params_block_is_a_few_kilobytes() {
         let s = std::mem::size_of::<DirectParams>();
-        assert!(s < 32 * 1024, "{s} bytes");
+        assert!(s < 40 * 1024, "{s} bytes");
         assert!(s >= 8 * (MAX_REGRESSORS * MAX_STEPS + 3 * MAX_STEPS));
     }
 }

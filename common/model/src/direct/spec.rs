@@ -25,11 +25,12 @@ pub struct DirectSpec {
     pub dt: f64,
     /// Circular channel (yaw/heading): unwrapped, differences only, wrapped on output.
     pub circular: bool,
-    /// Whole-sample horizons estimated: 1..=steps (max reported horizon + 2·stencil).
+    /// Whole-sample horizons estimated: 1..=steps (max reported horizon + 2·max stencil).
     pub steps: usize,
-    /// Half-step k (samples) of the five-point stencil for rate/acceleration
-    /// ([`super::stencil`]).
+    /// Spacing k (samples) of the five-point stencil for the rate ([`super::stencil`]).
     pub stencil: usize,
+    /// Spacing of the five-point stencil for the acceleration (wider: see there).
+    pub accel_stencil: usize,
     /// Dense differences z_t − z_{t−k}, k = 1..dense−1.
     pub dense: usize,
     /// Width growth factor of the box averages beyond the dense part.
@@ -54,6 +55,7 @@ impl DirectSpec {
     /// horizons up to `max_horizon_s`.
     pub fn default_for(dt: f64, circular: bool, max_horizon_s: f64) -> Self {
         let stencil = 2usize;
+        let accel_stencil = 6usize;
         let h = if dt > 0.0 && max_horizon_s.is_finite() {
             (max_horizon_s / dt).round().max(1.0) as usize
         } else {
@@ -62,17 +64,23 @@ impl DirectSpec {
         DirectSpec {
             dt,
             circular,
-            steps: (h + 2 * stencil).min(MAX_STEPS),
+            steps: (h + 2 * accel_stencil.max(stencil)).min(MAX_STEPS),
             stencil,
+            accel_stencil,
             dense: 8,
-            box_growth: 1.12,
+            box_growth: 1.08,
             box_first: 2,
-            span_s: 28.0,
-            forgetting: 0.999,
+            span_s: 36.0,
+            forgetting: 0.9995,
             residual_tau_s: 60.0,
             warmup_s: 30.0,
             tolerance_deg: 0.05,
         }
+    }
+
+    /// Steps beyond the longest reported horizon that the stencils need.
+    pub fn reach(&self) -> usize {
+        super::stencil::reach(self.stencil.max(self.accel_stencil))
     }
 
     /// Span of the regressors in samples.
@@ -89,11 +97,13 @@ impl DirectSpec {
         if !(2..=MAX_STEPS).contains(&self.steps) {
             return bad("steps", format!("{} is not in 2..={MAX_STEPS}", self.steps));
         }
-        if self.stencil == 0 || 4 * self.stencil > self.steps {
-            return bad(
-                "stencil",
-                format!("{} does not fit in {} steps", self.stencil, self.steps),
-            );
+        for (field, k) in [
+            ("stencil", self.stencil),
+            ("accel_stencil", self.accel_stencil),
+        ] {
+            if k == 0 || 4 * k + 1 > self.steps {
+                return bad(field, format!("{k} does not fit in {} steps", self.steps));
+            }
         }
         if !(2..=16).contains(&self.dense) {
             return bad("dense", format!("{} is not in 2..=16", self.dense));

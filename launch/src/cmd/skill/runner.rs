@@ -27,15 +27,24 @@ pub enum Runner {
 }
 
 impl Runner {
-    pub fn new(model: &str, dt: f64, circular: bool, horizons: &[f64]) -> Result<Self, String> {
+    pub fn new(
+        model: &str,
+        dt: f64,
+        circular: bool,
+        horizons: &[f64],
+        tune: &[(String, f64)],
+    ) -> Result<Self, String> {
         let max_h = horizons.iter().cloned().fold(0.0, f64::max);
         match model {
             "paper" => ChannelModel::new(&ModelSpec::paper(dt, circular), horizons)
                 .map(|m| Runner::Paper(Box::new(m)))
                 .map_err(|e| e.to_string()),
-            "direct" => DirectChannel::new(&DirectSpec::default_for(dt, circular, max_h), horizons)
-                .map(|m| Runner::Direct(Box::new(m)))
-                .map_err(|e| e.to_string()),
+            "direct" => DirectChannel::new(
+                &tuned(DirectSpec::default_for(dt, circular, max_h), tune)?,
+                horizons,
+            )
+            .map(|m| Runner::Direct(Box::new(m)))
+            .map_err(|e| e.to_string()),
             other => Err(format!(
                 "unknown model `{other}` (have {})",
                 MODELS.join(", ")
@@ -79,4 +88,25 @@ impl Runner {
             }
         }
     }
+}
+
+/// The direct spec with `--tune` overrides applied (experiments only).
+fn tuned(mut spec: DirectSpec, tune: &[(String, f64)]) -> Result<DirectSpec, String> {
+    let max_h = spec.steps - spec.reach();
+    for (key, v) in tune {
+        match key.as_str() {
+            "stencil" => spec.stencil = *v as usize,
+            "accel_stencil" => spec.accel_stencil = *v as usize,
+            "dense" => spec.dense = *v as usize,
+            "box_growth" => spec.box_growth = *v,
+            "box_first" => spec.box_first = *v as usize,
+            "span_s" => spec.span_s = *v,
+            "forgetting" => spec.forgetting = *v,
+            "residual_tau_s" => spec.residual_tau_s = *v,
+            "warmup_s" => spec.warmup_s = *v,
+            other => return Err(format!("--tune: unknown key `{other}`")),
+        }
+    }
+    spec.steps = (max_h + spec.reach()).min(swellcast_model::direct::MAX_STEPS);
+    Ok(spec)
 }
