@@ -12,7 +12,7 @@ pub mod ring;
 use ring::ParamsRing;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
-use swellcast_model::{Estimator, Forecaster, ModelParams, ParamFlags, Prediction};
+use swellcast_model::{Forecaster, ModelParams, ParamFlags, Prediction};
 use swellcast_service_kit::model::{params_from_wire, spec_for};
 use swellcast_wire::topics::PARAMS_RING;
 use swellcast_wire::{
@@ -60,9 +60,9 @@ impl Predictor {
         let mut names = [[0u8; NAME_LEN]; swellcast_wire::MAX_CHANNELS];
         for (c, ch) in plan.channels.iter().enumerate() {
             let spec = spec_for(ch, plan.dt)?;
-            // The parameters before any estimate, exactly as a fresh estimator (and so
-            // ChannelModel) hands them to the forecaster for sample 0.
-            let initial = *Estimator::new(&spec)?.params();
+            // The parameters before any estimate, exactly what ChannelModel hands the
+            // forecaster for sample 0.
+            let initial = ModelParams::empty(spec.ar_order, spec.ma_order);
             channels.push(ChannelPredictor {
                 forecaster: Forecaster::new(&spec, &plan.horizons)?,
                 ring: ParamsRing::new(PARAMS_RING, initial),

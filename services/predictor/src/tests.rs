@@ -1,4 +1,5 @@
 use super::*;
+use swellcast_model::Estimator;
 use swellcast_model::ModelSpec;
 use swellcast_service_kit::model::params_to_wire;
 use swellcast_wire::ipc::zeroed;

@@ -36,12 +36,16 @@ fn run() -> ServiceResult {
     else {
         return Err("the plan's source is not the simulator".into());
     };
+    // The generator build (Levinson filters) can take seconds: before the first
+    // heartbeat, where the launcher's start-up grace applies, not its heartbeat timeout.
     let sea = load_sea(preset.as_deref(), config.as_deref())?;
     let mut source = SeaSource::new(&sea, *seed, *frames)?;
-
     let node = service_node(&plan.prefix, "simulator")?;
     let out = Outlet::<AttitudeFrame>::create(&node, RAW, &FRAMES_QOS, plan.flow)?;
     let mut beat = HeartbeatSender::create(&node, Role::Simulator, 0)?;
+    let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
+    counters.last_seq = u64::MAX;
+    beat.send(&counters);
     let gate = wait_for(
         &node,
         "ingest subscribed to raw frames",
@@ -52,8 +56,6 @@ fn run() -> ServiceResult {
         return Ok(());
     }
     tracing::info!(sea = %sea.name, channels = ?source.channels(), "simulator started");
-    let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
-    counters.last_seq = u64::MAX;
     let counters = std::cell::RefCell::new(counters);
     pacer::run(
         &node,

@@ -1,0 +1,131 @@
+//! The launcher's view of a running pipeline: heartbeats (liveness, counters, latency)
+//! and predictions (the live status line).
+
+use serde::Serialize;
+use swellcast_wire::{Heartbeat, PredictionSet, Role};
+
+/// One status line's figures.
+#[derive(Debug, Default, Serialize)]
+pub struct Status {
+    pub uptime_s: f64,
+    pub frames_per_s: f64,
+    pub frames: u64,
+    pub channels: Vec<ChannelStatus>,
+    pub latency_p50_us: f64,
+    pub latency_p99_us: f64,
+    pub latency_max_us: f64,
+    pub latency_samples: u64,
+    pub stale: u64,
+    pub restarts: u64,
+    pub end_of_stream: bool,
+}
+
+#[derive(Debug, Default, Serialize, Clone)]
+pub struct ChannelStatus {
+    pub name: String,
+    pub angle: f64,
+    /// The prediction at the horizon nearest 0.5 s.
+    pub horizon_s: f64,
+    pub predicted: f64,
+    pub sigma_a: f64,
+}
+
+#[derive(Default)]
+pub struct Monitor {
+    pub frames: u64,
+    frames_at_last_line: u64,
+    pub last: Option<Box<PredictionSet>>,
+    pub pointing: Option<Heartbeat>,
+    pub predictor: Option<Heartbeat>,
+    pub end_of_stream: bool,
+}
+
+impl Monitor {
+    pub fn on_prediction(&mut self, p: &PredictionSet) {
+        if p.is_end_of_stream() {
+            self.end_of_stream = true;
+            return;
+        }
+        self.frames += 1;
+        match &mut self.last {
+            Some(b) => **b = *p,
+            None => self.last = Some(Box::new(*p)),
+        }
+    }
+
+    pub fn on_heartbeat(&mut self, h: &Heartbeat) {
+        match Role::from_wire(h.role) {
+            Some(Role::Pointing) => self.pointing = Some(*h),
+            Some(Role::Predictor) => self.predictor = Some(*h),
+            _ => {}
+        }
+    }
+
+    /// The figures since the last call, `elapsed_s` apart.
+    pub fn status(&mut self, uptime_s: f64, elapsed_s: f64, restarts: u64) -> Status {
+        let df = self.frames - self.frames_at_last_line;
+        self.frames_at_last_line = self.frames;
+        let mut s = Status {
+            uptime_s,
+            frames_per_s: if elapsed_s > 0.0 {
+                df as f64 / elapsed_s
+            } else {
+                0.0
+            },
+            frames: self.frames,
+            restarts,
+            end_of_stream: self.end_of_stream,
+            ..Default::default()
+        };
+        if let Some(p) = &self.last {
+            for c in 0..(p.channel_count as usize).min(swellcast_wire::MAX_CHANNELS) {
+                let ch = &p.channels[c];
+                let hs =
+                    &ch.horizons[..(p.horizon_count as usize).min(swellcast_wire::MAX_HORIZONS)];
+                let best = hs.iter().min_by(|a, b| {
+                    (a.horizon_s - 0.5)
+                        .abs()
+                        .total_cmp(&(b.horizon_s - 0.5).abs())
+                });
+                s.channels.push(ChannelStatus {
+                    name: p.name(c).to_string(),
+                    angle: ch.z,
+                    horizon_s: best.map(|h| h.horizon_s).unwrap_or(f64::NAN),
+                    predicted: best.map(|h| h.angle).unwrap_or(f64::NAN),
+                    sigma_a: ch.sigma_a,
+                });
+            }
+        }
+        if let Some(h) = &self.pointing {
+            s.latency_p50_us = h.latency_p50_ns as f64 / 1e3;
+            s.latency_p99_us = h.latency_p99_ns as f64 / 1e3;
+            s.latency_max_us = h.latency_max_ns as f64 / 1e3;
+            s.latency_samples = h.latency_count;
+        }
+        if let Some(h) = &self.predictor {
+            s.stale = h.stale;
+        }
+        s
+    }
+}
+
+impl Status {
+    /// The human status line.
+    pub fn line(&self) -> String {
+        let mut out = format!("{:6.1}s {:5.1} fr/s", self.uptime_s, self.frames_per_s);
+        for c in &self.channels {
+            out.push_str(&format!(
+                " | {} {:.3}→{:.3}@{}s σa {:.2e}",
+                c.name, c.angle, c.predicted, c.horizon_s, c.sigma_a
+            ));
+        }
+        out.push_str(&format!(
+            " | e2e p50 {:.0}µs p99 {:.0}µs | stale {} | restarts {}",
+            self.latency_p50_us, self.latency_p99_us, self.stale, self.restarts
+        ));
+        if self.end_of_stream {
+            out.push_str(" | end of stream");
+        }
+        out
+    }
+}
