@@ -60,7 +60,7 @@ fn output_follows_the_contract_and_equals_the_library() {
     let (input, output) = (d.join("in.csv"), d.join("out.csv"));
     let n = 1200;
     write_input(&input, n);
-    let r = run_predict(&input, &output, &[]);
+    let r = run_predict(&input, &output, &["--model", "paper"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let text = std::fs::read_to_string(&output).unwrap();
     let mut lines = text.lines();
@@ -127,7 +127,9 @@ fn options_change_the_model() {
     let input = d.join("in.csv");
     write_input(&input, 700);
     let (a, b) = (d.join("a.csv"), d.join("b.csv"));
-    assert!(run_predict(&input, &a, &[]).status.success());
+    assert!(run_predict(&input, &a, &["--model", "paper"])
+        .status
+        .success());
     let r = run_predict(
         &input,
         &b,
@@ -269,7 +271,7 @@ fn help_explains_every_option_with_defaults() {
         "--ar-order",
         "--ma-order",
         "--forgetting",
-        "[default: paper]",
+        "[default: direct]",
         "paper: 3",
         "paper: 5",
         "paper: 2",

@@ -23,11 +23,16 @@ pub const MAX_WARMUP_S: f64 = 30.0;
 pub enum ModelKind {
     /// ARIMA(0,p,q) from RLS AR(M) on Δᵖz, the paper's §2–§4.
     Paper,
+    /// The default (issue 5): direct multi-horizon RLS regressions, see
+    /// [`crate::direct`] and docs/skill.md. Run whole channels with
+    /// [`crate::direct::AnyChannelModel`].
+    Direct,
 }
 
 impl ModelKind {
     /// Every kind with its command-line name, for `--model` parsing and help texts.
-    pub const ALL: &'static [(&'static str, ModelKind)] = &[("paper", ModelKind::Paper)];
+    pub const ALL: &'static [(&'static str, ModelKind)] =
+        &[("direct", ModelKind::Direct), ("paper", ModelKind::Paper)];
 
     /// The kind named `name` on the command line (`paper`), if any.
     pub fn from_name(name: &str) -> Option<ModelKind> {
@@ -41,6 +46,7 @@ impl ModelKind {
     pub fn name(self) -> &'static str {
         match self {
             ModelKind::Paper => "paper",
+            ModelKind::Direct => "direct",
         }
     }
 }
@@ -88,6 +94,11 @@ impl ModelSpec {
     pub fn for_kind(kind: ModelKind, dt: f64, circular: bool) -> Self {
         match kind {
             ModelKind::Paper => Self::paper(dt, circular),
+            // The paper fields are kept valid but unused by the direct model.
+            ModelKind::Direct => ModelSpec {
+                kind: ModelKind::Direct,
+                ..Self::paper(dt, circular)
+            },
         }
     }
 

@@ -10,9 +10,10 @@
 use crate::error::{CliError, CliResult};
 use std::path::{Path, PathBuf};
 use swellcast_csv::{is_circular, PredictionRow, PredictionWriter, SeriesReader};
+use swellcast_model::direct::AnyChannelModel;
 use swellcast_model::{
-    horizon_steps, ChannelModel, ModelError, ModelKind, ModelSpec, MAX_AR_ORDER, MAX_DIFF,
-    MAX_HORIZONS, MAX_MA_ORDER,
+    horizon_steps, ModelError, ModelKind, ModelSpec, MAX_AR_ORDER, MAX_DIFF, MAX_HORIZONS,
+    MAX_MA_ORDER,
 };
 
 /// Predict every sample of an angle file (see docs/model.md).
@@ -29,12 +30,14 @@ pub struct Args {
     #[arg(long, value_name = "H[,H…]")]
     pub horizon: String,
     /// Output file: header `t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50`, one
-    /// row per sample after the warm-up (20 s), channel (input order) and horizon (given
+    /// row per sample after the warm-up (paper 20 s, direct 30 s), channel (input order) and horizon (given
     /// order); each row predicts t + horizon from the samples up to and including t.
     #[arg(long, value_name = "OUT.csv")]
     pub output: PathBuf,
-    /// Model: `paper` = ARIMA(0,p,q) from the RLS AR(M) on Δᵖz (Liu Feng-qi §2–4).
-    #[arg(long, value_name = "NAME", default_value = "paper")]
+    /// Model: `direct` = direct multi-horizon RLS regressions (issue 5, docs/skill.md);
+    /// `paper` = ARIMA(0,p,q) from the RLS AR(M) on Δᵖz (Liu Feng-qi §2–4). The
+    /// --diff/--ar-order/--ma-order/--forgetting options apply to `paper` only.
+    #[arg(long, value_name = "NAME", default_value = "direct")]
     pub model: String,
     /// Differencing order p of W = Δᵖz, 1..=3 [default: the model's; paper: 3].
     #[arg(long, value_name = "P")]
@@ -108,7 +111,7 @@ pub fn run(args: Args) -> CliResult {
     let mut models = Vec::with_capacity(channels.len());
     for name in &channels {
         let spec = spec_for(&opts, dt, is_circular(name));
-        models.push(ChannelModel::new(&spec, &opts.horizons).map_err(option_error)?);
+        models.push(AnyChannelModel::new(&spec, &opts.horizons).map_err(option_error)?);
     }
 
     let mut out = PredictionWriter::create(&args.output)
@@ -165,7 +168,7 @@ fn report(
     input: &Path,
     output: &Path,
     channels: &[String],
-    models: &[ChannelModel],
+    models: &[AnyChannelModel],
     rows_in: u64,
     rows_out: u64,
 ) {
@@ -232,6 +235,19 @@ fn parse_options(args: &Args) -> Result<Options, CliError> {
         ))
     })?;
     let horizons = parse_horizons(&args.horizon)?;
+    if kind == ModelKind::Direct {
+        let paper_only = [
+            ("--diff", args.diff.is_some()),
+            ("--ar-order", args.ar_order.is_some()),
+            ("--ma-order", args.ma_order.is_some()),
+            ("--forgetting", args.forgetting.is_some()),
+        ];
+        if let Some((flag, _)) = paper_only.iter().find(|(_, given)| *given) {
+            return Err(CliError::input(format!(
+                "{flag}: applies to --model paper only (the direct model has no such parameter)"
+            )));
+        }
+    }
     Ok(Options {
         kind,
         horizons,

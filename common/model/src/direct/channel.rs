@@ -25,10 +25,14 @@ impl DirectChannel {
     /// Predictions made at sample K (flags say whether they are warm); a rejected
     /// sample leaves the previous predictions and all state unchanged.
     pub fn step(&mut self, z_deg: f64) -> &[DirectPrediction] {
-        if self.fc.step(z_deg, self.est.params(), &mut self.out) {
-            self.est.update(z_deg);
-        } else {
-            self.est.update(z_deg); // counted as rejected there too
+        let accepted = self.fc.step(z_deg, self.est.params(), &mut self.out);
+        self.est.update(z_deg); // counts a rejected sample there too
+        for p in self.out.iter_mut() {
+            p.flags = if accepted {
+                p.flags & !super::DirectFlags::REJECTED
+            } else {
+                p.flags | super::DirectFlags::REJECTED
+            };
         }
         &self.out[..self.count]
     }

@@ -93,13 +93,17 @@ pub struct DirectEstimator {
     hold_accel: [Ewma; MAX_STEPS],
     noise: Ewma,
     /// Fast (3 s) error variances of model and hold at the longest horizon: the
-    /// fallback decision must follow a failure within seconds, not the 60 s of the limits.
+    /// fallback decision must follow a failure within seconds, not the 20 s of the limits.
     quick_model: Ewma,
     quick_hold: Ewma,
     d3: [f64; 4],
     params: DirectParams,
     counters: DirectCounters,
+    /// Samples flagged WARMING_UP (the spec's warm-up, ≤ 60 s; 30 s by default).
     warmup: u64,
+    /// Sample at which the model may first be used: the regressors' span, the longest
+    /// horizon and SETTLE_S of RLS convergence. Until then the hold is used (FALLBACK).
+    settle: u64,
     t: u64,
     scratch: [f64; MAX_REGRESSORS],
 }
@@ -149,10 +153,8 @@ impl DirectEstimator {
             d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
-            // The model's error statistics restart when it is warm (see `check`), so the
-            // RLS gets SETTLE_S of data beyond the regressors' span before that.
-            warmup: (layout.span as u64 + spec.steps as u64 + (SETTLE_S / spec.dt) as u64)
-                .max(warm),
+            warmup: warm,
+            settle: layout.span as u64 + spec.steps as u64 + (SETTLE_S / spec.dt) as u64,
             t: 0,
             scratch: [0.0; MAX_REGRESSORS],
         })
@@ -322,7 +324,8 @@ impl DirectEstimator {
             return;
         }
         let warming = self.t < self.warmup;
-        if self.t == self.warmup {
+        let settling = self.t < self.settle;
+        if self.t == self.settle {
             // The errors of the first, unconverged predictions (hold-sized) would
             // otherwise inflate the limits for minutes: restart the model's statistics.
             for v in self
@@ -341,6 +344,9 @@ impl DirectEstimator {
         let mut flags = 0;
         if warming {
             flags |= DirectFlags::WARMING_UP;
+        }
+        if settling {
+            flags |= DirectFlags::FALLBACK;
         } else if worse {
             flags |= DirectFlags::FALLBACK;
             if self.params.flags & DirectFlags::FALLBACK == 0 {

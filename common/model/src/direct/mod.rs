@@ -21,6 +21,7 @@
 //! the last value) takes over, flagged, whenever the model does worse than it.
 
 pub mod channel;
+pub mod dispatch;
 pub mod estimator;
 pub mod forecast;
 pub mod params;
@@ -33,6 +34,7 @@ mod tests;
 pub mod unwrap;
 
 pub use channel::DirectChannel;
+pub use dispatch::AnyChannelModel;
 pub use estimator::{DirectCounters, DirectEstimator};
 pub use forecast::{DirectForecaster, DirectPrediction};
 pub use params::{DirectFlags, DirectParams};

@@ -17,6 +17,8 @@ impl DirectFlags {
     /// The model did worse than the safe predictor (hold the last value) and the safe
     /// predictor is in use.
     pub const FALLBACK: u32 = 8;
+    /// The sample was rejected (non-finite); the previous predictions are repeated.
+    pub const REJECTED: u32 = 16;
 }
 
 #[derive(Debug, Clone, Copy)]

@@ -72,7 +72,7 @@ impl DirectSpec {
             box_first: 2,
             span_s: 36.0,
             forgetting: 0.9995,
-            residual_tau_s: 60.0,
+            residual_tau_s: 20.0,
             warmup_s: 30.0,
             tolerance_deg: 0.05,
         }

@@ -127,7 +127,7 @@ mod tests {
                 (apply(s.accel(h), path) - fdd(t)).abs() < 1e-6,
                 "accel at {h}"
             );
-            assert!(s.accel(h).iter().all(|&(m, _)| m >= 1 && m <= 40));
+            assert!(s.accel(h).iter().all(|&(m, _)| (1..=40).contains(&m)));
         }
     }
 }

@@ -1,0 +1,133 @@
+//! `swellcast skill` and the default model: CI regression tests on short fixed-seed seas.
+//!
+//! Each test runs the real binary on a simulated sea and fails when the direct model's
+//! skill (RMSE / Wiener limit) or calibration (coverage of its 50 % and 95 % limits)
+//! regresses beyond bounds set from measurements (docs/skill.md). The seas are short
+//! (a few minutes) so the suite stays fast in --release; the bounds are therefore those
+//! of a short run (the model is still converging), looser than the long-run targets in
+//! docs/skill-table.md, but tight enough that a broken model or limit fails.
+
+use std::process::Command;
+
+fn skill(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_swellcast"))
+        .arg("skill")
+        .args(args)
+        .arg("--json")
+        .output()
+        .expect("run swellcast");
+    assert!(
+        out.status.success(),
+        "swellcast skill failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON output")
+}
+
+fn rows<'a>(v: &'a serde_json::Value, model: &str) -> Vec<&'a serde_json::Value> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .filter(|r| r["model"] == model)
+        .collect()
+}
+
+fn num(r: &serde_json::Value, key: &str, i: Option<usize>) -> f64 {
+    match i {
+        Some(i) => r[key][i].as_f64().unwrap_or(f64::NAN),
+        None => r[key].as_f64().unwrap_or(f64::NAN),
+    }
+}
+
+/// Skill and calibration bounds for every direct row of a run. Measured on these seeds
+/// (commit of this test): angle/limit ≤ 1.142, rate/limit ≤ 1.304, cov95 0.948–0.961,
+/// cov50 0.472–0.544.
+fn check(
+    v: &serde_json::Value,
+    max_angle: f64,
+    max_rate: f64,
+    cover95: (f64, f64),
+    cover50: (f64, f64),
+) {
+    let direct = rows(v, "direct");
+    assert!(!direct.is_empty());
+    for r in direct {
+        let what = format!("{} at {} s", r["channel"], r["horizon_s"]);
+        let (a, rt) = (num(r, "ratio", Some(0)), num(r, "ratio", Some(1)));
+        assert!(a <= max_angle, "{what}: angle/limit {a} > {max_angle}");
+        assert!(rt <= max_rate, "{what}: rate/limit {rt} > {max_rate}");
+        let (c95, c50) = (num(r, "cover95", None), num(r, "cover50", None));
+        assert!(
+            (cover95.0..=cover95.1).contains(&c95),
+            "{what}: cov95 {c95}"
+        );
+        assert!(
+            (cover50.0..=cover50.1).contains(&c50),
+            "{what}: cov50 {c50}"
+        );
+    }
+}
+
+#[test]
+fn moderate_sea_direct_model_near_the_limit_and_calibrated() {
+    let v = skill(&[
+        "--sea",
+        "moderate",
+        "--duration",
+        "420",
+        "--skip",
+        "120",
+        "--seed",
+        "3",
+        "--horizon",
+        "0.5,1.0",
+        "--channel",
+        "pitch,roll,def_bow",
+    ]);
+    check(&v, 1.22, 1.40, (0.93, 0.975), (0.45, 0.58));
+    // The paper baseline is always in the table, and is much worse.
+    for (d, p) in rows(&v, "direct").iter().zip(rows(&v, "paper")) {
+        assert_eq!(d["channel"], p["channel"]);
+        assert!(num(p, "ratio", Some(0)) > 2.0 * num(d, "ratio", Some(0)));
+    }
+}
+
+#[test]
+fn calm_sea_direct_model_near_the_limit_and_calibrated() {
+    let v = skill(&[
+        "--sea",
+        "calm",
+        "--duration",
+        "420",
+        "--skip",
+        "120",
+        "--seed",
+        "5",
+        "--horizon",
+        "0.25,1.0",
+        "--channel",
+        "roll,def_mast",
+        "--model",
+        "direct",
+    ]);
+    check(&v, 1.22, 1.40, (0.93, 0.975), (0.45, 0.58));
+}
+
+#[test]
+fn bad_arguments_are_input_errors() {
+    for args in [
+        &["skill", "--sea", "nonsense-sea"][..],
+        &["skill", "--sea", "calm", "--model", "oracle"][..],
+        &["skill", "--sea", "calm", "--horizon", "0.5,x"][..],
+        &["skill", "--sea", "calm", "--channel", "mast"][..],
+        &["skill", "--sea", "calm", "--duration=-1"][..],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_swellcast"))
+            .args(args)
+            .output()
+            .expect("run swellcast");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}
