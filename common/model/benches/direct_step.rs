@@ -1,0 +1,105 @@
+//! Per-sample cost of the direct model (issue 5) for one channel: estimator update +
+//! forecast, for the pipeline's 10 horizons and for 3 horizons, against the paper model
+//! (ChannelModel, 3 horizons) in the same run. Prints ns per sample per channel and the
+//! ratios at the end. Target: ≤ 20 µs per sample per channel for all horizons.
+//!
+//!   CARGO_TARGET_DIR=/work/target-skill cargo bench -p swellcast-model --bench direct_step
+
+use criterion::{criterion_group, Criterion};
+use std::hint::black_box;
+use std::time::Instant;
+use swellcast_model::direct::{DirectChannel, DirectSpec};
+use swellcast_model::{ChannelModel, ModelSpec};
+
+const DT: f64 = 0.05;
+const H3: [f64; 3] = [0.25, 0.5, 1.0];
+/// The pipeline's 10 horizons (0.1 … 1.0 s).
+const H10: [f64; 10] = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+
+/// A sea-like roll: two swells plus pseudo-noise, 2¹⁴ samples looped.
+fn roll() -> Vec<f64> {
+    (0..1 << 14)
+        .map(|k| {
+            let t = k as f64 * DT;
+            let noise = (((k as f64) * 12.9898).sin() * 43758.5453).fract() * 0.01;
+            3.0 * (t * 1.05).sin() + 1.2 * (t * 0.71 + 0.3).sin() + noise
+        })
+        .collect()
+}
+
+fn direct(h: &[f64]) -> DirectChannel {
+    let spec = DirectSpec::default_for(DT, false, 1.0);
+    let mut m = DirectChannel::new(&spec, h).expect("default spec");
+    // Past warm-up and settling so the model (not the hold) path is timed.
+    for &z in roll().iter().take(4000) {
+        m.step(z);
+    }
+    m
+}
+
+fn bench(c: &mut Criterion) {
+    let z = roll();
+    let mut g = c.benchmark_group("direct_model_per_sample");
+    for (name, h) in [("direct_10_horizons", &H10[..]), ("direct_3_horizons", &H3[..])] {
+        let mut m = direct(h);
+        let mut i = 0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) & (z.len() - 1);
+                black_box(m.step(black_box(z[i]))[0].angle)
+            })
+        });
+    }
+    let mut paper = ChannelModel::new(&ModelSpec::paper(DT, false), &H3).expect("paper spec");
+    let mut i = 0;
+    g.bench_function("paper_3_horizons (baseline)", |b| {
+        b.iter(|| {
+            i = (i + 1) & (z.len() - 1);
+            black_box(paper.step(black_box(z[i]))[0].angle)
+        })
+    });
+    g.finish();
+}
+
+/// Same-run comparison, interleaved 5 times, best of each (least disturbed by the other
+/// engineers' builds on the shared cores).
+fn ratio_report() {
+    let z = roll();
+    let n = 200_000usize;
+    let mut best = [f64::MAX; 3];
+    for _ in 0..5 {
+        for (slot, h) in [(0, &H10[..]), (1, &H3[..])] {
+            let mut m = direct(h);
+            let t = Instant::now();
+            for k in 0..n {
+                black_box(m.step(black_box(z[k & (z.len() - 1)]))[0].angle);
+            }
+            best[slot] = best[slot].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
+        }
+        let mut p = ChannelModel::new(&ModelSpec::paper(DT, false), &H3).expect("paper spec");
+        let t = Instant::now();
+        for k in 0..n {
+            black_box(p.step(black_box(z[k & (z.len() - 1)]))[0].angle);
+        }
+        best[2] = best[2].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    }
+    println!(
+        "\nratio report ({n} samples, best of 5): direct 10 horizons {:.0} ns/sample/channel, \
+         direct 3 horizons {:.0} ns, paper 3 horizons {:.0} ns; direct10/paper {:.1}×, \
+         direct3/paper {:.1}×; budget 20 000 ns → direct 10 horizons uses {:.0} %",
+        best[0],
+        best[1],
+        best[2],
+        best[0] / best[2],
+        best[1] / best[2],
+        100.0 * best[0] / 20_000.0
+    );
+}
+
+criterion_group!(benches, bench);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    ratio_report();
+}
