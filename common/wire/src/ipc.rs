@@ -169,6 +169,32 @@ fn event(
         .map_err(|e| ipc_err("event open_or_create", topic, e))
 }
 
+/// Waits, polling every 5 ms at start-up only, until `publishers()` ≥ 1; after
+/// `timeout` it goes on with a warning (the subscriber then connects on its first
+/// receive). Stops early on SIGINT/SIGTERM.
+fn wait_for_publisher(
+    node: &Node<Svc>,
+    topic: &str,
+    timeout: Duration,
+    publishers: impl Fn() -> usize,
+) -> Result<(), WireError> {
+    let start = std::time::Instant::now();
+    while publishers() == 0 {
+        if start.elapsed() >= timeout {
+            tracing::warn!(topic, "no publisher after {timeout:?}; subscribing anyway");
+            return Ok(());
+        }
+        if node.wait(Duration::from_millis(5)).is_err() {
+            return Err(ipc_err(
+                "wait for publisher",
+                topic,
+                "termination requested",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The sending end of a topic: publisher + notifier.
 pub struct Outlet<T: WireMessage> {
     topic: String,
@@ -255,6 +281,40 @@ impl<T: WireMessage> Inlet<T> {
 
     /// Joins a topic of a running pipeline (fails if the topic does not exist yet).
     pub fn join(node: &Node<Svc>, topic: &str, qos: &Qos) -> Result<Self, WireError> {
+        Self::build(node, topic, qos, None)
+    }
+
+    /// Like [`Inlet::create`], but first waits (at most `timeout`) until the topic has a
+    /// publisher. A subscriber connects to the publishers that exist when it is created;
+    /// one created earlier connects only on its next `receive`, and until then a
+    /// lossless publisher with a full buffer drops instead of waiting (iceoryx2 0.10
+    /// retries only on connections both sides have opened). Consumers of a lossless run
+    /// therefore subscribe after their producer exists.
+    pub fn create_connected(
+        node: &Node<Svc>,
+        topic: &str,
+        qos: &Qos,
+        flow: Flow,
+        timeout: Duration,
+    ) -> Result<Self, WireError> {
+        let service = pubsub::<T>(node, topic, qos, Some(flow))?;
+        wait_for_publisher(node, topic, timeout, || {
+            service.dynamic_config().number_of_publishers()
+        })?;
+        Self::build(node, topic, qos, Some(flow))
+    }
+
+    /// [`Inlet::join`] once the topic has a publisher (see [`Inlet::create_connected`]).
+    pub fn join_connected(
+        node: &Node<Svc>,
+        topic: &str,
+        qos: &Qos,
+        timeout: Duration,
+    ) -> Result<Self, WireError> {
+        let service = pubsub::<T>(node, topic, qos, None)?;
+        wait_for_publisher(node, topic, timeout, || {
+            service.dynamic_config().number_of_publishers()
+        })?;
         Self::build(node, topic, qos, None)
     }
 

@@ -133,7 +133,12 @@ fn join(
 ) -> Result<Inlet<PredictionSet>, CliError> {
     let start = Instant::now();
     loop {
-        match Inlet::<PredictionSet>::join(node, PREDICTIONS, &OUTPUT_QOS) {
+        match Inlet::<PredictionSet>::join_connected(
+            node,
+            PREDICTIONS,
+            &OUTPUT_QOS,
+            Duration::from_secs_f64(args.join_timeout),
+        ) {
             Ok(i) => return Ok(i),
             Err(e) => {
                 if start.elapsed().as_secs_f64() > args.join_timeout || stop.load(Ordering::SeqCst)

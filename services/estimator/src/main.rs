@@ -37,7 +37,13 @@ fn run() -> ServiceResult {
 
     let node = service_node(&plan.prefix, &format!("estimator-{c}"))?;
     let out = Outlet::<ChannelParams>::create(&node, &params_topic(c), &PARAMS_QOS, plan.flow)?;
-    let frames = Inlet::<AttitudeFrame>::create(&node, ATTITUDE, &FRAMES_QOS, plan.flow)?;
+    let frames = Inlet::<AttitudeFrame>::create_connected(
+        &node,
+        ATTITUDE,
+        &FRAMES_QOS,
+        plan.flow,
+        Duration::from_millis(plan.start_gate_ms),
+    )?;
     let mut beat = HeartbeatSender::create(&node, Role::Estimator, c as u16)?;
     tracing::info!(channel = %ch.name, generation, "estimator ready");
 

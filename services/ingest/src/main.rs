@@ -106,7 +106,13 @@ fn run() -> ServiceResult {
             )?;
         }
         SourcePlan::Simulator { .. } => {
-            let raw = Inlet::<AttitudeFrame>::create(&node, RAW, &FRAMES_QOS, plan.flow)?;
+            let raw = Inlet::<AttitudeFrame>::create_connected(
+                &node,
+                RAW,
+                &FRAMES_QOS,
+                plan.flow,
+                Duration::from_millis(plan.start_gate_ms),
+            )?;
             let waitset = WaitSetBuilder::new()
                 .create::<Svc>()
                 .map_err(|e| format!("{e:?}"))?;

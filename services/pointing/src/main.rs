@@ -33,7 +33,13 @@ fn run() -> ServiceResult {
 
     let node = service_node(&plan.prefix, "pointing")?;
     let out = Outlet::<PointingSolution>::create(&node, POINTING, &OUTPUT_QOS, plan.flow)?;
-    let input = Inlet::<PredictionSet>::create(&node, PREDICTIONS, &OUTPUT_QOS, plan.flow)?;
+    let input = Inlet::<PredictionSet>::create_connected(
+        &node,
+        PREDICTIONS,
+        &OUTPUT_QOS,
+        plan.flow,
+        Duration::from_millis(plan.start_gate_ms),
+    )?;
     let mut beat = HeartbeatSender::create(&node, Role::Pointing, 0)?;
     let waitset = WaitSetBuilder::new()
         .create::<Svc>()

@@ -45,9 +45,23 @@ fn run() -> ServiceResult {
     // parameters before frames: once the ingest sees this process on ATTITUDE, every
     // parameter topic is already subscribed (the start gate relies on it)
     let params: Vec<Inlet<ChannelParams>> = (0..plan.channels.len())
-        .map(|c| Inlet::create(&node, &params_topic(c), &PARAMS_QOS, plan.flow))
+        .map(|c| {
+            Inlet::create_connected(
+                &node,
+                &params_topic(c),
+                &PARAMS_QOS,
+                plan.flow,
+                Duration::from_millis(plan.start_gate_ms),
+            )
+        })
         .collect::<Result<_, _>>()?;
-    let frames = Inlet::<AttitudeFrame>::create(&node, ATTITUDE, &FRAMES_QOS, plan.flow)?;
+    let frames = Inlet::<AttitudeFrame>::create_connected(
+        &node,
+        ATTITUDE,
+        &FRAMES_QOS,
+        plan.flow,
+        Duration::from_millis(plan.start_gate_ms),
+    )?;
     let mut beat = HeartbeatSender::create(&node, Role::Predictor, 0)?;
 
     let waitset = WaitSetBuilder::new()

@@ -1,0 +1,180 @@
+//! End-to-end tests of the pipeline: real binaries, real iceoryx2, one prefix per test.
+
+use std::time::Duration;
+use swellcast_tests::*;
+use swellcast_wire::ipc::{plain_node, Inlet};
+use swellcast_wire::topics::{HEARTBEAT, HEARTBEAT_QOS};
+use swellcast_wire::{Flow, Heartbeat, Role};
+
+const ROWS: usize = 1200; // 60 s at 20 Hz: 40 s of rows after the 20 s warm-up
+
+fn same_bytes(a: &std::path::Path, b: &std::path::Path) {
+    let (x, y) = (
+        std::fs::read(a).expect("read a"),
+        std::fs::read(b).expect("read b"),
+    );
+    assert!(
+        x.len() > 1000,
+        "{} is too short to prove anything",
+        a.display()
+    );
+    assert!(
+        x == y,
+        "{} and {} differ ({} vs {} bytes)",
+        a.display(),
+        b.display(),
+        x.len(),
+        y.len()
+    );
+}
+
+#[test]
+fn csv_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
+    let s = Scratch::new("replay");
+    let csv = s.path("ship.csv");
+    write_ship_csv(&csv, ROWS, 1, ["pitch", "roll", "yaw"]);
+    let offline = s.path("offline.csv");
+    offline_predict(&csv, &offline);
+    for run in 0..2 {
+        let prefix = unique_prefix("replay");
+        let _shm = ShmGuard(prefix.clone());
+        let out = s.path(&format!("pipeline{run}.csv"));
+        replay_and_record(&s, &csv, &prefix, &out);
+        same_bytes(&out, &offline);
+    }
+}
+
+#[test]
+fn two_pipelines_with_different_prefixes_run_side_by_side_without_cross_talk() {
+    let s = Scratch::new("pair");
+    let (a, b) = (s.path("a.csv"), s.path("b.csv"));
+    write_ship_csv(&a, ROWS, 2, ["pitch", "roll", "yaw"]);
+    write_ship_csv(&b, ROWS + 40, 3, ["p2", "r2", "heading"]);
+    let (oa, ob) = (s.path("oa.csv"), s.path("ob.csv"));
+    offline_predict(&a, &oa);
+    offline_predict(&b, &ob);
+    let (pa, pb) = (unique_prefix("pairA"), unique_prefix("pairB"));
+    let _g = (ShmGuard(pa.clone()), ShmGuard(pb.clone()));
+    let (ra, rb) = (s.path("ra.csv"), s.path("rb.csv"));
+    std::thread::scope(|sc| {
+        let h = sc.spawn(|| replay_and_record(&s, &a, &pa, &ra));
+        replay_and_record(&s, &b, &pb, &rb);
+        h.join().expect("pipeline A");
+    });
+    same_bytes(&ra, &oa);
+    same_bytes(&rb, &ob);
+}
+
+/// Heartbeats of a running pipeline, as the test sees them.
+struct Beats {
+    _node: iceoryx2::node::Node<swellcast_wire::ipc::Svc>,
+    inlet: Inlet<Heartbeat>,
+}
+
+impl Beats {
+    fn join(prefix: &str) -> Self {
+        let node = plain_node(prefix, "test").expect("node");
+        let inlet =
+            Inlet::create(&node, HEARTBEAT, &HEARTBEAT_QOS, Flow::Realtime).expect("heartbeats");
+        Beats { _node: node, inlet }
+    }
+    /// The newest heartbeat of `role`/`instance` among those waiting.
+    fn latest(&self, role: Role, instance: u16, into: &mut Option<Heartbeat>) {
+        while let Ok(Some(h)) = self.inlet.receive() {
+            if h.role == role as u16 && h.instance == instance {
+                *into = Some(*h);
+            }
+        }
+    }
+}
+
+fn realtime_run(s: &Scratch, prefix: &str) -> Proc {
+    let csv = s.path("long.csv");
+    write_ship_csv(&csv, 20 * 600, 4, ["pitch", "roll", "yaw"]);
+    let cfg = s.path("rt.toml");
+    write_replay_config(&cfg, &csv, "4.0", 0); // 80 Hz, real-time flow
+    let mut run = swellcast();
+    run.args(["run", "--json", "--prefix", prefix, "--config"])
+        .arg(&cfg);
+    Proc::spawn(run, "run", &s.path("run.log"))
+}
+
+#[test]
+fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
+    let s = Scratch::new("restart");
+    let prefix = unique_prefix("restart");
+    let _shm = ShmGuard(prefix.clone());
+    let mut run = realtime_run(&s, &prefix);
+    let beats = Beats::join(&prefix);
+    let mut est: Option<Heartbeat> = None;
+    wait_until("estimator 1 publishing", Duration::from_secs(20), || {
+        beats.latest(Role::Estimator, 1, &mut est);
+        est.is_some_and(|h| h.published > 20)
+    });
+    let first = est.expect("heartbeat");
+    // SAFETY: kill(2) of the estimator's pid (a child of the launcher).
+    unsafe {
+        libc::kill(first.pid as i32, libc::SIGKILL);
+    }
+    let mut again: Option<Heartbeat> = None;
+    wait_until(
+        "a restarted estimator 1 publishing",
+        Duration::from_secs(20),
+        || {
+            beats.latest(Role::Estimator, 1, &mut again);
+            again.is_some_and(|h| h.pid != first.pid && h.generation >= 1 && h.published > 20)
+        },
+    );
+    let mut pred: Option<Heartbeat> = None;
+    beats.latest(Role::Predictor, 0, &mut pred);
+    let mut later: Option<Heartbeat> = None;
+    wait_until(
+        "predictions continuing after the restart",
+        Duration::from_secs(10),
+        || {
+            beats.latest(Role::Predictor, 0, &mut later);
+            later.is_some_and(|l| pred.is_none_or(|p| l.published > p.published + 20))
+        },
+    );
+    run.signal(libc::SIGINT);
+    let st = run.wait_timeout(Duration::from_secs(20));
+    assert!(st.success(), "run: {st}; log: {}", log(&s, "", "run"));
+    let text = std::fs::read_to_string(s.path("run.log")).unwrap_or_default();
+    assert!(
+        text.contains("\"restarts\":1") || text.contains("\"restarts\": 1"),
+        "summary should count one restart: {text}"
+    );
+}
+
+#[test]
+fn sigint_stops_the_pipeline_cleanly_and_leaves_only_the_global_mgmt_file() {
+    let s = Scratch::new("sigint");
+    let prefix = unique_prefix("sigint");
+    let _shm = ShmGuard(prefix.clone());
+    let mut run = realtime_run(&s, &prefix);
+    {
+        let beats = Beats::join(&prefix);
+        let mut p: Option<Heartbeat> = None;
+        wait_until(
+            "pointing receiving predictions",
+            Duration::from_secs(20),
+            || {
+                beats.latest(Role::Pointing, 0, &mut p);
+                p.is_some_and(|h| h.received > 10)
+            },
+        );
+    } // the test's own node and ports are gone before the check
+    run.signal(libc::SIGINT);
+    let st = run.wait_timeout(Duration::from_secs(20));
+    assert_eq!(
+        st.code(),
+        Some(0),
+        "exit status; log: {}",
+        log(&s, "", "run")
+    );
+    let left = shm_entries(&prefix);
+    assert!(
+        left.iter().all(|n| n.ends_with(".global_mgmt")) && left.len() <= 1,
+        "stale shared memory after a clean stop: {left:?}"
+    );
+}
