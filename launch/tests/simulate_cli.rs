@@ -118,3 +118,65 @@ fn bad_configuration_exits_2_naming_the_key_and_leaves_no_output() {
         .unwrap();
     assert_eq!(st.status.code(), Some(2));
 }
+
+#[test]
+fn non_positive_definite_cross_table_exits_2_naming_the_key() {
+    let d = dir("npd");
+    // R_0 = I, R_1 = 0.9·(1 1; 1 1): the block Toeplitz matrix of order 1 is indefinite
+    let mut table = String::from("lag,row,column,r\n0,a,a,1\n0,b,b,1\n0,a,b,0\n0,b,a,0\n");
+    for (r, c) in [("a", "a"), ("a", "b"), ("b", "a"), ("b", "b")] {
+        table.push_str(&format!("1,{r},{c},0.9\n"));
+    }
+    std::fs::write(d.join("R.csv"), table).unwrap();
+    let sea = d.join("sea.toml");
+    std::fs::write(
+        &sea,
+        "dt = 0.05\n[[channel]]\nname = \"a\"\n[[channel]]\nname = \"b\"\n[[cross]]\nkind = \"table\"\nchannels = [\"a\", \"b\"]\npath = \"R.csv\"\n",
+    )
+    .unwrap();
+    let out = d.join("out.csv");
+    let st = bin()
+        .args([
+            "simulate",
+            "--sea",
+            sea.to_str().unwrap(),
+            "--duration",
+            "1",
+        ])
+        .args(["--output", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        e.contains("cross[0]: correlation is not positive definite"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // a positive definite table of the same shape runs, and its channels have no derivatives
+    std::fs::write(
+        d.join("R.csv"),
+        "lag,row,column,r\n0,a,a,1\n0,b,b,1\n0,a,b,0.3\n0,b,a,0.3\n1,a,a,0.5\n1,a,b,0.2\n1,b,a,0.1\n1,b,b,0.4\n",
+    )
+    .unwrap();
+    let truth = d.join("truth.csv");
+    let st = bin()
+        .args([
+            "simulate",
+            "--sea",
+            sea.to_str().unwrap(),
+            "--duration",
+            "1",
+        ])
+        .args(["--output", out.to_str().unwrap()])
+        .args(["--truth", truth.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let t = std::fs::read_to_string(truth).unwrap();
+    assert!(t.lines().nth(1).unwrap().ends_with(",NaN,NaN"), "{t}");
+}

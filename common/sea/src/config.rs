@@ -2,6 +2,7 @@
 //! and the embedded presets. Every key is documented in docs/simulate.md.
 
 use crate::correlation::{self, Correlation, SpectralModel, WaveSpectrum};
+use crate::cross::{self, CrossSpec, RawCross};
 use crate::error::SeaError;
 use crate::MAX_CHANNELS;
 use serde::Deserialize;
@@ -36,6 +37,10 @@ pub struct SeaConfig {
     pub channels: Vec<ChannelSpec>,
     /// x_i = Σ_j M_ij z_j: each channel mixes the latent processes of all channels.
     pub mixing: Vec<Vec<f64>>,
+    /// Groups of channels whose latents are generated jointly from a full R_s table
+    /// (`[[cross]]`); a channel is in at most one. Their `correlation` is the diagonal
+    /// (own autocovariance) of the group's table.
+    pub cross: Vec<CrossSpec>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -72,13 +77,15 @@ struct RawSea {
     mixing: Option<Vec<Vec<f64>>>,
     #[serde(default)]
     channel: Vec<RawChannel>,
+    #[serde(default)]
+    cross: Vec<RawCross>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawChannel {
     name: String,
-    correlation: toml::Table,
+    correlation: Option<toml::Table>,
     noise_sd: Option<f64>,
     quantum: Option<f64>,
     mean: Option<f64>,
@@ -142,6 +149,16 @@ impl SeaConfig {
     pub fn channel_index(&self, name: &str) -> Option<usize> {
         self.channels.iter().position(|c| c.name == name)
     }
+
+    /// The `[[cross]]` group of a channel and its component in it, if any.
+    pub fn cross_of(&self, channel: usize) -> Option<(usize, usize)> {
+        self.cross.iter().enumerate().find_map(|(g, c)| {
+            c.channels
+                .iter()
+                .position(|&i| i == channel)
+                .map(|comp| (g, comp))
+        })
+    }
 }
 
 fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
@@ -167,8 +184,8 @@ fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
             format!("need 1 to {MAX_CHANNELS} [[channel]] tables (got {n})"),
         ));
     }
-    let mut channels = Vec::with_capacity(n);
-    for (i, c) in raw.channel.into_iter().enumerate() {
+    let mut names: Vec<String> = Vec::with_capacity(n);
+    for (i, c) in raw.channel.iter().enumerate() {
         let key = format!("channel[{i}]");
         if c.name.trim().is_empty() || c.name.contains(',') {
             return Err(SeaError::config(
@@ -176,19 +193,69 @@ fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
                 "must be non-empty and contain no comma",
             ));
         }
-        if channels.iter().any(|o: &ChannelSpec| o.name == c.name) {
+        if names.contains(&c.name) {
             return Err(SeaError::config(
                 format!("{key}.name"),
                 format!("duplicate channel `{}`", c.name),
             ));
         }
-        let correlation = parse_correlation(
-            &c.correlation,
-            &format!("{key}.correlation"),
-            base,
-            dt,
-            &c.name,
-        )?;
+        names.push(c.name.clone());
+    }
+    let mut groups: Vec<CrossSpec> = Vec::with_capacity(raw.cross.len());
+    for (g, rc) in raw.cross.into_iter().enumerate() {
+        let key = format!("cross[{g}]");
+        let spec = cross::parse_cross(rc, &key, &names, base, dt)?;
+        if let Some(&i) = spec
+            .channels
+            .iter()
+            .find(|i| groups.iter().any(|o| o.channels.contains(i)))
+        {
+            return Err(SeaError::config(
+                format!("{key}.channels"),
+                format!(
+                    "channel `{}` is already in another [[cross]] group",
+                    names[i]
+                ),
+            ));
+        }
+        groups.push(spec);
+    }
+    let mut channels = Vec::with_capacity(n);
+    for (i, c) in raw.channel.into_iter().enumerate() {
+        let key = format!("channel[{i}]");
+        let group = groups.iter().enumerate().find_map(|(g, spec)| {
+            spec.channels
+                .iter()
+                .position(|&ch| ch == i)
+                .map(|comp| (g, spec.diagonal(comp)))
+        });
+        let correlation = match (&c.correlation, group) {
+            (Some(table), None) => {
+                parse_correlation(table, &format!("{key}.correlation"), base, dt, &c.name)?
+            }
+            (None, Some((_, lags))) if c.lag.is_none() => Correlation::Table { lags },
+            (None, Some((g, _))) => {
+                return Err(SeaError::config(
+                    format!("{key}.lag"),
+                    format!("the order of a [[cross]] channel is its group's: set cross[{g}].lag"),
+                ))
+            }
+            (Some(_), Some((g, _))) => {
+                return Err(SeaError::config(
+                    format!("{key}.correlation"),
+                    format!(
+                        "`{}` takes its correlation from cross[{g}]: remove one of them",
+                        c.name
+                    ),
+                ))
+            }
+            (None, None) => {
+                return Err(SeaError::config(
+                    format!("{key}.correlation"),
+                    "is required (or list the channel in a [[cross]] group)",
+                ))
+            }
+        };
         let noise_sd = non_negative(c.noise_sd, &format!("{key}.noise_sd"))?;
         let quantum = non_negative(c.quantum, &format!("{key}.quantum"))?;
         let mean = c.mean.unwrap_or(0.0);
@@ -259,10 +326,11 @@ fn validate(raw: RawSea, base: &Path) -> Result<SeaConfig, SeaError> {
         max_lag,
         channels,
         mixing,
+        cross: groups,
     })
 }
 
-fn lag_value(v: Option<i64>, key: &str) -> Result<Option<usize>, SeaError> {
+pub(crate) fn lag_value(v: Option<i64>, key: &str) -> Result<Option<usize>, SeaError> {
     match v {
         None => Ok(None),
         Some(l) if (1..=LAG_CEILING as i64).contains(&l) => Ok(Some(l as usize)),
@@ -420,7 +488,7 @@ fn parse_correlation(
     Ok(c)
 }
 
-fn resolve(base: &Path, p: &str) -> PathBuf {
+pub(crate) fn resolve(base: &Path, p: &str) -> PathBuf {
     let p = Path::new(p);
     if p.is_absolute() {
         p.to_path_buf()

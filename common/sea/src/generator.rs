@@ -60,12 +60,19 @@ struct Channel {
     heading: Option<Heading>,
 }
 
+/// A latent process and the channels it feeds: one channel's own (x, x′, x″) or x, or
+/// the p components of a `[[cross]]` group (component c → channel `targets[c]`).
+struct Source {
+    latent: LatentProcess,
+    targets: Vec<usize>,
+}
+
 pub struct SeaGenerator {
     dt: f64,
     k: u64,
     names: Vec<String>,
     channels: Vec<Channel>,
-    latents: Vec<LatentProcess>,
+    sources: Vec<Source>,
     mixing: [[f64; MAX_CHANNELS]; MAX_CHANNELS],
     measurement: Gaussian,
     z: [[f64; 3]; MAX_CHANNELS],
@@ -79,23 +86,49 @@ const MEASUREMENT_STREAM: u64 = 1 << 32;
 impl SeaGenerator {
     pub fn new(cfg: &SeaConfig, seed: u64) -> Result<Self, SeaError> {
         let n = cfg.channels.len();
-        let mut latents = Vec::with_capacity(n);
+        let mut sources = Vec::with_capacity(n);
         let mut channels = Vec::with_capacity(n);
         let mut reports = Vec::new();
         for (i, c) in cfg.channels.iter().enumerate() {
-            let key = format!("channel[{i}].correlation");
-            let lat = LatentProcess::build(
-                &c.name,
-                &key,
-                &c.correlation,
-                cfg.dt,
-                c.lag,
-                cfg.lag_tolerance,
-                cfg.max_lag,
-                Gaussian::new(seed, 2 * i as u64),
-            )?;
-            reports.push(lat.report().clone());
-            latents.push(lat);
+            // a group is built with (and takes the random stream of) its first channel
+            let built = match cfg.cross_of(i) {
+                None => Some((
+                    LatentProcess::build(
+                        &c.name,
+                        &format!("channel[{i}].correlation"),
+                        &c.correlation,
+                        cfg.dt,
+                        c.lag,
+                        cfg.lag_tolerance,
+                        cfg.max_lag,
+                        Gaussian::new(seed, 2 * i as u64),
+                    )?,
+                    vec![i],
+                )),
+                Some((g, _)) if cfg.cross[g].channels.iter().min() == Some(&i) => {
+                    let spec = &cfg.cross[g];
+                    let name = spec
+                        .channels
+                        .iter()
+                        .map(|&j| cfg.channels[j].name.as_str())
+                        .collect::<Vec<_>>()
+                        .join("+");
+                    let lat = LatentProcess::build_joint(
+                        &name,
+                        &format!("cross[{g}]"),
+                        spec,
+                        cfg.lag_tolerance,
+                        cfg.max_lag,
+                        Gaussian::new(seed, 2 * i as u64),
+                    )?;
+                    Some((lat, spec.channels.clone()))
+                }
+                Some(_) => None,
+            };
+            if let Some((latent, targets)) = built {
+                reports.push(latent.report().clone());
+                sources.push(Source { latent, targets });
+            }
             let heading = match &c.heading {
                 None => None,
                 Some(h) => {
@@ -138,7 +171,7 @@ impl SeaGenerator {
             k: 0,
             names: cfg.channels.iter().map(|c| c.name.clone()).collect(),
             channels,
-            latents,
+            sources,
             mixing,
             measurement: Gaussian::new(seed, MEASUREMENT_STREAM),
             z: [[0.0; 3]; MAX_CHANNELS],
@@ -175,8 +208,17 @@ impl SeaGenerator {
     pub fn next(&mut self, out: &mut SeaSample) {
         let n = self.names.len();
         out.t = self.k as f64 * self.dt;
-        for (z, lat) in self.z.iter_mut().zip(self.latents.iter_mut()) {
-            *z = lat.next_sample();
+        for src in self.sources.iter_mut() {
+            if let [ch] = src.targets[..] {
+                self.z[ch] = src.latent.next_sample();
+            } else {
+                let mut joint = [0.0; MAX_CHANNELS];
+                let p = src.targets.len();
+                src.latent.next_into(&mut joint[..p]);
+                for (&ch, &x) in src.targets.iter().zip(&joint[..p]) {
+                    self.z[ch] = [x, f64::NAN, f64::NAN];
+                }
+            }
         }
         for i in 0..n {
             let mut x = [0.0; 3];

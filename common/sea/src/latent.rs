@@ -3,6 +3,7 @@
 //! growing-order recursion, then the frozen order-L filter (a stationary VAR(L)).
 
 use crate::correlation::Correlation;
+use crate::cross::CrossSpec;
 use crate::error::SeaError;
 use crate::levinson::{PdLoss, Whittle};
 use crate::portable::Gaussian;
@@ -13,6 +14,8 @@ pub const MAX_CORRECTION_MODEL: f64 = 1e-4;
 /// Largest relative correction for user tables: a table that needs more is not a
 /// correlation (non-positive-definite), and is reported as such.
 pub const MAX_CORRECTION_TABLE: f64 = 1e-9;
+/// Most components of one latent: a `[[cross]]` group of up to [`crate::MAX_CHANNELS`].
+pub const MAX_COMPONENTS: usize = crate::MAX_CHANNELS;
 /// Refinement steps of the correction (bisection in log ε within one decade).
 const BISECTION_STEPS: usize = 4;
 
@@ -105,7 +108,7 @@ pub fn find_correction(
 pub struct LatentProcess {
     q: usize,
     order: usize,
-    sd: [f64; 3],
+    sd: [f64; MAX_COMPONENTS],
     whittle: Whittle,
     /// q rows × (L·q): row r, entry i·q + c is Φ_{L, L−i}[r][c] (oldest sample first).
     coef: Vec<f64>,
@@ -115,7 +118,7 @@ pub struct LatentProcess {
     head: usize,
     count: u64,
     noise: Gaussian,
-    v: [f64; 3],
+    v: [f64; MAX_COMPONENTS],
     report: LatentReport,
 }
 
@@ -143,6 +146,51 @@ impl LatentProcess {
         } else {
             MAX_CORRECTION_MODEL
         };
+        Self::from_standardised(name, key, gamma, &sd[..q], order, max, noise)
+    }
+
+    /// A `[[cross]]` group: the p channels' latents generated jointly by the p-dimensional
+    /// recursion from the group's R_s table (a table: correction at most
+    /// [`MAX_CORRECTION_TABLE`], else it is rejected as not positive definite).
+    pub fn build_joint(
+        name: &str,
+        key: &str,
+        spec: &CrossSpec,
+        tolerance: f64,
+        cap: usize,
+        noise: Gaussian,
+    ) -> Result<Self, SeaError> {
+        let order = spec.order(tolerance, cap).max(1);
+        let gamma = spec.standardised_gamma(order);
+        Self::from_standardised(
+            name,
+            key,
+            gamma,
+            &spec.sd(),
+            order,
+            MAX_CORRECTION_TABLE,
+            noise,
+        )
+    }
+
+    /// The common part: `gamma` = standardised Γ(0..=order) of a q = `sd.len()` component
+    /// process; finds the diagonal correction (at most `max`) and sets up the stream.
+    fn from_standardised(
+        name: &str,
+        key: &str,
+        gamma: Vec<f64>,
+        sd_in: &[f64],
+        order: usize,
+        max: f64,
+        noise: Gaussian,
+    ) -> Result<Self, SeaError> {
+        let q = sd_in.len();
+        assert!(
+            (1..=MAX_COMPONENTS).contains(&q),
+            "1 to {MAX_COMPONENTS} components"
+        );
+        let mut sd = [1.0; MAX_COMPONENTS];
+        sd[..q].copy_from_slice(sd_in);
         let (eps, lost) = find_correction(&gamma, q, order, max).map_err(|loss| {
             SeaError::NotPositiveDefinite {
                 key: key.to_string(),
@@ -173,7 +221,7 @@ impl LatentProcess {
             head: 0,
             count: 0,
             noise,
-            v: [0.0; 3],
+            v: [0.0; MAX_COMPONENTS],
             report: LatentReport {
                 name: name.to_string(),
                 components: q,
@@ -192,11 +240,24 @@ impl LatentProcess {
     /// Sample k < L uses the order-k filter (so the sequence is exactly stationary from the
     /// first sample: X = A V of eq. (23)); from k = L on the frozen order-L filter.
     pub fn next_sample(&mut self) -> [f64; 3] {
+        let mut out = [f64::NAN; 3];
+        let q = self.q.min(3);
+        self.next_into(&mut out[..q]);
+        out
+    }
+
+    /// Components of the latent process.
+    pub fn components(&self) -> usize {
+        self.q
+    }
+
+    /// The next sample of all q components (physical units) into `out[..q]`.
+    pub fn next_into(&mut self, out: &mut [f64]) {
         let q = self.q;
         for v in self.v.iter_mut().take(q) {
             *v = self.noise.sample();
         }
-        let mut z = [0.0; 3];
+        let mut z = [0.0; MAX_COMPONENTS];
         let k = self.count as usize;
         if k < self.order {
             let phi = self.whittle.forward();
@@ -225,7 +286,7 @@ impl LatentProcess {
                     &self.coef[2 * w..3 * w],
                     window,
                 );
-                z.copy_from_slice(&d);
+                z[..3].copy_from_slice(&d);
             } else {
                 for (r, zr) in z.iter_mut().enumerate().take(q) {
                     *zr = dot(&self.coef[r * w..(r + 1) * w], window);
@@ -252,11 +313,9 @@ impl LatentProcess {
                 self.freeze();
             }
         }
-        let mut out = [f64::NAN; 3];
         for m in 0..q {
             out[m] = z[m] * self.sd[m];
         }
-        out
     }
 
     /// Takes the order-L filter: called once, when sample L − 1 is out.

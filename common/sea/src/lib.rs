@@ -15,6 +15,7 @@
 
 pub mod config;
 pub mod correlation;
+pub mod cross;
 pub mod error;
 pub mod generator;
 pub mod latent;
@@ -28,6 +29,7 @@ pub const MAX_CHANNELS: usize = 8;
 
 pub use config::{ChannelSpec, HeadingSpec, SeaConfig};
 pub use correlation::Correlation;
+pub use cross::CrossSpec;
 pub use error::SeaError;
 pub use generator::{wrap360, BuildReport, SeaGenerator, SeaSample, Truth};
 pub use latent::LatentReport;

@@ -8,7 +8,8 @@
 //! and the error is MSE = Var x⁽ᵐ⁾ − cᵀ Γ⁻¹ c, with Var x⁽ᵐ⁾ = R(0), −R″(0), R⁗(0).
 //! Γ is solved by Levinson's algorithm (Golub & Van Loan, Alg. 4.7.2) in O(n²).
 //!
-//! The channel's correlation is Σ_j M_ij² R_j (latents are independent). For a heading,
+//! The channel's correlation is Σ_j M_ij² R_j (latents are independent), plus
+//! Σ_{a≠b} M_ia M_ib Γ_ab for latents of one `[[cross]]` group. For a heading,
 //! the limit is that of its stationary wave-induced part alone: the integrated turn rate
 //! has no finite variance, so the limit means "the error that remains even if the course
 //! and drift were known exactly" — a lower bound for any heading predictor.
@@ -89,11 +90,32 @@ pub fn prediction_limit_with_past(
             format!("{horizon_s} s is not a whole number of samples, and this channel's model is defined only at the sample instants"),
         ));
     }
+    // `[[cross]]` groups: latents in a group are correlated, adding M_ia M_ib Γ_ab(s) for
+    // every ordered pair a ≠ b of the group (the diagonal terms are in `parts`)
+    let cross_terms: Vec<(f64, &crate::cross::CrossSpec, usize, usize)> = cfg
+        .cross
+        .iter()
+        .flat_map(|g| {
+            let row = &cfg.mixing[channel];
+            g.channels.iter().enumerate().flat_map(move |(a, &ja)| {
+                g.channels
+                    .iter()
+                    .enumerate()
+                    .filter(move |&(b, &jb)| b != a && row[ja] * row[jb] != 0.0)
+                    .map(move |(b, &jb)| (row[ja] * row[jb], g, a, b))
+            })
+        })
+        .collect();
     let order = parts
         .iter()
         .map(|(_, c, lag)| {
             lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag))
         })
+        .chain(
+            cross_terms
+                .iter()
+                .map(|(_, g, _, _)| g.order(cfg.lag_tolerance, cfg.max_lag)),
+        )
         .max()
         .unwrap_or(1);
     let n = past
@@ -112,6 +134,13 @@ pub fn prediction_limit_with_past(
             for k in 0..DERIVATIVES {
                 acc[k] += w * r[k];
             }
+        }
+    }
+    let shift = steps.round() as i64; // whole samples here: cross terms are rough
+    for (w, g, a, b) in &cross_terms {
+        for (s, (lag, hor)) in at_lags.iter_mut().zip(at_horizon.iter_mut()).enumerate() {
+            lag[0] += w * g.gamma_at(s as i64, *a, *b);
+            hor[0] += w * g.gamma_at(s as i64 + shift, *a, *b);
         }
     }
     let spec = &cfg.channels[channel];
