@@ -113,6 +113,47 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
     check(&v, 1.22, 1.40, (0.93, 0.975), (0.45, 0.58));
 }
 
+/// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 200 s; the window 120–180 s
+/// after the change. Measured: angle/limit pitch 1.13/1.23, roll 1.28/1.49 (0.5/1.0 s) —
+/// the 1.2× within 60 s is not met (docs/skill.md); these bounds catch a
+/// regression of the change detection or the forgetting.
+#[test]
+fn change_of_sea_state_is_followed() {
+    let v = skill(&[
+        "--sea",
+        "moderate",
+        "--change-to",
+        "rough",
+        "--change-at",
+        "200",
+        "--skip",
+        "120",
+        "--window",
+        "60",
+        "--duration",
+        "400",
+        "--horizon",
+        "0.5,1.0",
+        "--channel",
+        "pitch,roll",
+        "--model",
+        "direct",
+    ]);
+    let direct = rows(&v, "direct");
+    assert_eq!(direct.len(), 4);
+    for r in direct {
+        let a = num(r, "ratio", Some(0));
+        assert!(
+            a < 1.65,
+            "{} at {} s: angle/limit {a}",
+            r["channel"],
+            r["horizon_s"]
+        );
+        let c95 = num(r, "cover95", None);
+        assert!((0.9..=0.99).contains(&c95), "cov95 {c95}");
+    }
+}
+
 #[test]
 fn bad_arguments_are_input_errors() {
     for args in [

@@ -9,10 +9,12 @@
 //! the wave-induced part alone (a lower bound). The paper model is always scored, as
 //! the baseline.
 
+mod change;
 mod runner;
 mod score;
 
 use crate::error::{CliError, CliResult};
+use change::Source;
 use runner::{Runner, Scored, MODELS};
 use score::{Row, Score};
 use swellcast_csv::is_circular;
@@ -49,6 +51,18 @@ pub struct Args {
     /// experiments; the defaults are the measured choice.
     #[arg(long, value_name = "K=V[,…]")]
     pub tune: Option<String>,
+    /// A sudden change of sea state: after --change-at the samples come from this sea
+    /// (preset or SEA.toml with the same channels; seed + 1), joined by a 5 s crossfade.
+    /// The rows then score the window [change-at + skip, change-at + skip + window]
+    /// against this sea's limits.
+    #[arg(long, value_name = "SEA", requires = "change_at")]
+    pub change_to: Option<String>,
+    /// Time of the change of sea state, seconds.
+    #[arg(long, value_name = "S", requires = "change_to")]
+    pub change_at: Option<f64>,
+    /// Length of the scored window after a change, seconds.
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    pub window: f64,
     /// Print JSON (one array of rows) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -84,16 +98,38 @@ pub fn run(args: Args) -> CliResult {
     let cfg = SeaConfig::load(&args.sea).map_err(|e| CliError::input(format!("--sea: {e}")))?;
     let channels = select_channels(&cfg, args.channel.as_deref())?;
     let tune = parse_tune(args.tune.as_deref())?;
-    let rows = simulate_and_score(
-        &cfg,
-        args.seed,
-        args.duration,
-        args.skip,
-        &horizons,
-        &models,
-        &channels,
-        &tune,
-    )?;
+    let change = match (&args.change_to, args.change_at) {
+        (Some(sea), Some(at)) => {
+            let to =
+                SeaConfig::load(sea).map_err(|e| CliError::input(format!("--change-to: {e}")))?;
+            Source::compatible(&cfg, &to)
+                .map_err(|e| CliError::input(format!("--change-to: {e}")))?;
+            if !(at.is_finite() && at > 0.0 && at + args.skip + args.window <= args.duration) {
+                return Err(CliError::input(format!(
+                    "--change-at: {at} s + skip + window must lie within the duration"
+                )));
+            }
+            Some((to, at))
+        }
+        _ => None,
+    };
+    let (first_s, last_s) = match &change {
+        Some((_, at)) => (at + args.skip, at + args.skip + args.window),
+        None => (args.skip, args.duration),
+    };
+    let plan = Plan {
+        cfg: &cfg,
+        change: change.as_ref().map(|(c, at)| (c, *at)),
+        seed: args.seed,
+        duration: args.duration,
+        first_s,
+        last_s,
+        horizons: &horizons,
+        models: &models,
+        channels: &channels,
+        tune: &tune,
+    };
+    let rows = simulate_and_score(&plan)?;
     if args.json {
         let s =
             serde_json::to_string_pretty(&rows).map_err(|e| CliError::runtime(e.to_string()))?;
@@ -193,26 +229,52 @@ fn angle_error(pred: f64, truth: f64, circular: bool) -> f64 {
     }
 }
 
-fn simulate_and_score(
-    cfg: &SeaConfig,
+/// One harness run: the sea (and an optional change of sea state at a time), the
+/// scored window [first_s, last_s), horizons, models and channels.
+struct Plan<'a> {
+    cfg: &'a SeaConfig,
+    change: Option<(&'a SeaConfig, f64)>,
     seed: u64,
     duration: f64,
-    skip: f64,
-    horizons: &[f64],
-    models: &[&'static str],
-    channels: &[usize],
-    tune: &[(String, f64)],
-) -> Result<Vec<Row>, CliError> {
+    first_s: f64,
+    last_s: f64,
+    horizons: &'a [f64],
+    models: &'a [&'static str],
+    channels: &'a [usize],
+    tune: &'a [(String, f64)],
+}
+
+fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
+    let Plan {
+        cfg,
+        seed,
+        duration,
+        horizons,
+        models,
+        channels,
+        tune,
+        ..
+    } = *plan;
     let dt = cfg.dt;
     let steps: Vec<usize> = horizons
         .iter()
         .map(|h| ((h / dt).round() as usize).max(1))
         .collect();
     let ring = steps.iter().copied().max().unwrap_or(1) + 1;
-    let mut gen =
-        SeaGenerator::new(cfg, seed).map_err(|e| CliError::input(format!("--sea: {e}")))?;
+    let gen = SeaGenerator::new(cfg, seed).map_err(|e| CliError::input(format!("--sea: {e}")))?;
     let names: Vec<String> = gen.channels().to_vec();
     let circular: Vec<bool> = names.iter().map(|n| is_circular(n)).collect();
+    let second = match plan.change {
+        Some((to, at)) => Some((
+            SeaGenerator::new(to, seed.wrapping_add(1))
+                .map_err(|e| CliError::input(format!("--change-to: {e}")))?,
+            at,
+        )),
+        None => None,
+    };
+    let mut source = Source::new(gen, second, &circular);
+    // Limits of the sea in force during the scored window.
+    let limit_cfg = plan.change.map_or(cfg, |(to, _)| to);
 
     // runners[m][c], predictions ring[m][c][slot], scores[m][c][h]
     let mut runners = Vec::new();
@@ -229,17 +291,19 @@ fn simulate_and_score(
         vec![vec![vec![Score::default(); horizons.len()]; channels.len()]; models.len()];
 
     let n = (duration / dt).round() as u64;
-    let first = (skip / dt).round() as u64;
+    let first = (plan.first_s / dt).round() as u64;
+    let last = (plan.last_s / dt).round() as u64;
     let mut sample = SeaSample::default();
     for k in 0..n {
-        gen.next(&mut sample);
+        source.next(&mut sample);
         let slot = (k as usize) % ring;
         for (mi, per) in runners.iter_mut().enumerate() {
             for (ci, runner) in per.iter_mut().enumerate() {
                 let c = channels[ci];
                 // Score the predictions made l samples ago for this sample.
                 for (hi, &l) in steps.iter().enumerate() {
-                    if k < first + l as u64 {
+                    // Score outcomes in [first, last) (predictions made l samples ago).
+                    if k < first + l as u64 || k >= last {
                         continue;
                     }
                     let p = ring_buf[mi][ci][(k as usize - l) % ring][hi];
@@ -266,7 +330,7 @@ fn simulate_and_score(
     for &c in channels {
         let ci = channels.iter().position(|&x| x == c).unwrap_or(0);
         for (hi, &h) in horizons.iter().enumerate() {
-            let lim = prediction_limit(cfg, c, steps[hi] as f64 * dt).map_err(|e| {
+            let lim = prediction_limit(limit_cfg, c, steps[hi] as f64 * dt).map_err(|e| {
                 CliError::runtime(format!("Wiener limit of {} at {h} s: {e}", names[c]))
             })?;
             let limit = [lim.angle_rms, lim.rate_rms, lim.accel_rms];
@@ -294,13 +358,43 @@ fn table(rows: &[Row]) -> String {
     s
 }
 
+/// The targets for horizons ≥ 0.5 s (angle ≤ 1.15, rate ≤ 1.25, accel ≤ 1.5 of the
+/// limit) and at every horizon (95 % limits cover 93–97 %, 50 % limits 47–53 %): the
+/// failed ones, by name ("" when all are met).
+fn missed_targets(r: &Row) -> String {
+    let mut miss = Vec::new();
+    if r.horizon_s >= 0.5 - 1e-9 {
+        for (i, (name, max)) in [("angle", 1.15), ("rate", 1.25), ("accel", 1.5)]
+            .iter()
+            .enumerate()
+        {
+            // NaN (no derivative truth) is not a miss; a ratio above the bound is.
+            if r.ratio[i] > *max {
+                miss.push(*name);
+            }
+        }
+    }
+    if !(0.93..=0.97).contains(&r.cover95) {
+        miss.push("cov95");
+    }
+    if !(0.47..=0.53).contains(&r.cover50) {
+        miss.push("cov50");
+    }
+    miss.join(" ")
+}
+
 fn markdown(sea: &str, seed: u64, duration: f64, rows: &[Row]) -> String {
     let mut s = format!("\n### {sea} (seed {seed}, {duration} s)\n\n");
-    s += "| model | channel | h (s) | angle / limit | rate / limit | accel / limit | cov95 | cov50 | fallback |\n";
-    s += "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    s += "| model | channel | h (s) | angle / limit | rate / limit | accel / limit | cov95 | cov50 | fallback | missed targets |\n";
+    s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
     for r in rows {
+        let miss = if r.model == "direct" {
+            missed_targets(r)
+        } else {
+            String::new()
+        };
         s += &format!(
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} |\n",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {} |\n",
             r.model,
             r.channel,
             r.horizon_s,
@@ -309,7 +403,8 @@ fn markdown(sea: &str, seed: u64, duration: f64, rows: &[Row]) -> String {
             r.ratio[2],
             r.cover95,
             r.cover50,
-            r.fallback
+            r.fallback,
+            miss
         );
     }
     s

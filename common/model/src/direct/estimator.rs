@@ -31,6 +31,13 @@ const QUICK_TAU_S: f64 = 3.0;
 /// Fall back when the model's recent error variance exceeds the hold's by this factor;
 /// return when it is below the hold's again (hysteresis, so the choice does not chatter).
 const FALLBACK_RATIO: f64 = 2.0;
+/// Change detection: when the model's 3 s error variance at the longest horizon exceeds
+/// CHANGE_RATIO × its 20 s variance, the sea has changed state; for CHANGE_HOLD_S the RLS
+/// forgets with CHANGE_FORGETTING (a 10 s memory at 20 Hz) so the new sea is learnt in
+/// well under a minute, then returns to the spec's λ.
+const CHANGE_RATIO: f64 = 4.0;
+const CHANGE_HOLD_S: f64 = 20.0;
+const CHANGE_FORGETTING_TAU_S: f64 = 10.0;
 /// Seconds of model predictions before the model's error statistics start.
 const SETTLE_S: f64 = 10.0;
 
@@ -41,6 +48,8 @@ pub struct DirectCounters {
     pub rejected: u64,
     pub resets: u64,
     pub fallbacks: u64,
+    /// Changes of sea state detected (each starts a spell of fast forgetting).
+    pub changes: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -96,6 +105,8 @@ pub struct DirectEstimator {
     /// fallback decision must follow a failure within seconds, not the 20 s of the limits.
     quick_model: Ewma,
     quick_hold: Ewma,
+    /// Samples left of fast forgetting after a detected change.
+    change_left: u64,
     d3: [f64; 4],
     params: DirectParams,
     counters: DirectCounters,
@@ -150,6 +161,7 @@ impl DirectEstimator {
             noise: e,
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             quick_hold: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
+            change_left: 0,
             d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
@@ -338,6 +350,7 @@ impl DirectEstimator {
             }
         }
         let (qm, qh) = (self.quick_model.mean, self.quick_hold.mean);
+        self.detect_change(qm, m);
         let was = self.params.flags & DirectFlags::FALLBACK != 0;
         let limit = if was { qh } else { FALLBACK_RATIO * qh };
         let worse = qm.partial_cmp(&limit) == Some(std::cmp::Ordering::Greater);
@@ -358,6 +371,28 @@ impl DirectEstimator {
             }
         }
         self.params.flags = flags;
+    }
+
+    /// Variable forgetting after a change of sea state (see CHANGE_RATIO).
+    fn detect_change(&mut self, quick: f64, slow: f64) {
+        if self.t < self.settle {
+            return;
+        }
+        if quick > CHANGE_RATIO * slow && self.change_left == 0 {
+            self.counters.changes += 1;
+            tracing::info!(
+                through = self.t - 1,
+                "direct model: change of sea state detected"
+            );
+            self.change_left = (CHANGE_HOLD_S / self.spec.dt) as u64;
+            let fast = 1.0 - self.spec.dt / CHANGE_FORGETTING_TAU_S;
+            self.rls.set_forgetting(fast.min(self.spec.forgetting));
+        } else if self.change_left > 0 {
+            self.change_left -= 1;
+            if self.change_left == 0 {
+                self.rls.set_forgetting(self.spec.forgetting);
+            }
+        }
     }
 
     fn publish_sd(&mut self) {

@@ -10,7 +10,7 @@
 //! coefficients are updated when its target arrives, h samples later ([`estimator`]).
 //!
 //! The regressors are the level, recent differences `z_t − z_{t−k}` (k = 1..7) and
-//! differences to *box averages* of the past out to ~36 s: averaging over each box keeps
+//! differences to *box averages* of the past out to ~48 s: averaging over each box keeps
 //! the narrow-band sea and averages the white sensor noise, which sparse point lags
 //! cannot do (measured: 1.3–2.4× the Wiener limit with point lags, ≤ 1.13× with boxes,
 //! see docs/skill.md).
@@ -45,7 +45,7 @@ pub const MAX_REGRESSORS: usize = 64;
 /// Most whole-sample horizons the estimator keeps (3.2 s at 20 Hz, including the rate
 /// stencil's margin).
 pub const MAX_STEPS: usize = 64;
-/// Longest history any regressor looks back over, in samples.
-pub const MAX_SPAN: usize = 1024;
+/// Capacity of the history ring (samples): the regressors' span must fit in it.
+pub const MAX_SPAN: usize = 2048;
 /// Most horizons one forecaster reports (the pipeline's 10 fit easily).
 pub const MAX_REPORTED: usize = 16;

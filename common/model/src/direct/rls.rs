@@ -40,6 +40,12 @@ impl SharedGain {
         s
     }
 
+    /// Sets the forgetting factor of the next updates (raised memory loss after a
+    /// detected change of sea state, see the estimator).
+    pub fn set_forgetting(&mut self, lambda: f64) {
+        self.lambda = lambda;
+    }
+
     /// Back to P₀ (used after a failed check).
     pub fn reset(&mut self) {
         for (i, row) in self.p.iter_mut().enumerate() {

@@ -152,3 +152,49 @@ fn ar2_sea_near_exact_optimum() {
     let ratio = e.sqrt() / v;
     assert!(ratio < 1.09, "ratio {ratio}");
 }
+
+/// The exact ARIMA(0,3,2) check with the paper's yaw estimates (θ1 = 1.5618,
+/// θ2 = −0.6046, σ_a = 0.18″), fed as a wrapped heading: the 0.5 s and 1.0 s errors
+/// against the exact √V(l) of eq. (17). Measured on this seed: 1.047 (0.5 s) and 1.090
+/// (1.0 s); the target is 1.05, so it is met at 0.5 s but not at 1.0 s. The
+/// bounds guard against regressions.
+#[test]
+fn arima032_paper_yaw_against_exact_v() {
+    let (th1, th2, sa) = (1.5618, -0.6046, 0.18 / 3600.0);
+    let steps = [10usize, 20];
+    // ψ weights of θ(B)/(1 − B)³: ψ_j = 3ψ_{j−1} − 3ψ_{j−2} + ψ_{j−3} − θ_j.
+    let mut psi = vec![1.0f64];
+    for j in 1..20 {
+        let p = |i: usize| if j >= i { psi[j - i] } else { 0.0 };
+        let th = [0.0, th1, th2].get(j).copied().unwrap_or(0.0);
+        psi.push(3.0 * p(1) - 3.0 * p(2) + p(3) - th);
+    }
+    let sqrt_v = |l: usize| sa * psi[..l].iter().map(|p| p * p).sum::<f64>().sqrt();
+    let mut ch = channel(true, &[0.5, 1.0]);
+    let mut noise = Noise(17);
+    let (mut a1, mut a2) = (0.0, 0.0);
+    let (mut z1, mut z2, mut z3) = (100.0f64, 100.0, 100.0);
+    let n = 12000;
+    let mut zs = Vec::with_capacity(n);
+    let mut preds = Vec::with_capacity(n);
+    for _ in 0..n {
+        let a = sa * noise.normal();
+        let w = a - th1 * a1 - th2 * a2;
+        (a2, a1) = (a1, a);
+        let z = w + 3.0 * z1 - 3.0 * z2 + z3;
+        (z3, z2, z1) = (z2, z1, z);
+        zs.push(z);
+        let p = ch.step(z.rem_euclid(360.0));
+        preds.push([p[0].angle, p[1].angle]);
+    }
+    let start = 4000;
+    for (i, (&l, bound)) in steps.iter().zip([1.07, 1.12]).enumerate() {
+        let e: f64 = (start..n - l)
+            .map(|k| wrap_pm180(preds[k][i] - zs[k + l]).powi(2))
+            .sum::<f64>()
+            / (n - l - start) as f64;
+        let ratio = e.sqrt() / sqrt_v(l);
+        eprintln!("ARIMA(0,3,2) {l} steps: RMSE / sqrt V(l) = {ratio:.3}");
+        assert!(ratio < bound, "{l} steps: ratio {ratio}");
+    }
+}
