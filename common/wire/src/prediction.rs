@@ -90,7 +90,7 @@ impl PredictionSet {
     pub fn name(&self, c: usize) -> &str {
         self.names
             .get(c)
-            .map(|n| crate::name::decode(n))
+            .map(crate::name::decode)
             .unwrap_or("")
     }
 }

@@ -140,7 +140,7 @@ impl CsvSource {
 
     /// Reads the next row into [`CsvSource::values`]. A bad row is counted and logged
     /// and the replay goes on; an error that does not advance the file (I/O) ends it.
-    pub fn next(&mut self) -> CsvStep {
+    pub fn next_step(&mut self) -> CsvStep {
         match self.reader.next_row(&mut self.values) {
             Ok(Some(t)) => CsvStep::Row(t),
             Ok(None) => CsvStep::End,
@@ -195,11 +195,11 @@ mod tests {
         let p = dir.join("a.csv");
         std::fs::write(&p, "t,roll\n0,1\n0.05,x\n0.1,3\n").expect("write");
         let mut s = CsvSource::open(&p, &["roll".to_string()]).expect("open");
-        assert_eq!(s.next(), CsvStep::Row(0.0));
-        assert_eq!(s.next(), CsvStep::Bad);
-        assert_eq!(s.next(), CsvStep::Row(0.1));
+        assert_eq!(s.next_step(), CsvStep::Row(0.0));
+        assert_eq!(s.next_step(), CsvStep::Bad);
+        assert_eq!(s.next_step(), CsvStep::Row(0.1));
         assert_eq!(s.values(), &[3.0]);
-        assert_eq!(s.next(), CsvStep::End);
+        assert_eq!(s.next_step(), CsvStep::End);
         assert_eq!(s.bad_rows, 1);
         assert!(CsvSource::open(&p, &["pitch".to_string()]).is_err());
         let _ = std::fs::remove_dir_all(&dir);

@@ -68,7 +68,7 @@ fn run() -> ServiceResult {
                 || {
                     let (c, v) = &mut *state.borrow_mut();
                     let source_ns = now_ns();
-                    let step = csv.next();
+                    let step = csv.next_step();
                     let r = match step {
                         CsvStep::Bad => {
                             c.rejected = v.rejected + csv.bad_rows;

@@ -115,17 +115,23 @@ mod tests {
 
     #[test]
     fn rates_follow_the_predicted_motion() {
-        let att = Attitude {
-            pitch: 2.0,
-            ..Default::default()
-        };
+        // dead ahead, level deck: pitching up lowers the target at the pitch rate
         let rate = Attitude {
             pitch: 1.0,
+            ..Default::default()
+        };
+        let (_, _, el_rate, az_rate) =
+            deck_direction_with_rates(&Attitude::default(), &rate, 0.0, 20.0);
+        assert!((el_rate + 1.0).abs() < 1e-6, "{el_rate}");
+        assert!(az_rate.abs() < 1e-6, "{az_rate}");
+        // level deck turning to port at 3 °/s: the target's deck azimuth grows at 3 °/s
+        let rate = Attitude {
             yaw: -3.0,
             ..Default::default()
         };
-        let (_, _, el_rate, az_rate) = deck_direction_with_rates(&att, &rate, 0.0, 20.0);
-        assert!((el_rate + 1.0).abs() < 1e-5, "{el_rate}");
-        assert!((az_rate - 3.0).abs() < 1e-3, "{az_rate}");
+        let (_, _, el_rate, az_rate) =
+            deck_direction_with_rates(&Attitude::default(), &rate, 0.0, 20.0);
+        assert!((az_rate - 3.0).abs() < 1e-6, "{az_rate}");
+        assert!(el_rate.abs() < 1e-6, "{el_rate}");
     }
 }
