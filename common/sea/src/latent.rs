@@ -7,6 +7,7 @@ use crate::cross::CrossSpec;
 use crate::error::SeaError;
 use crate::levinson::{PdLoss, Whittle};
 use crate::portable::Gaussian;
+use crate::var::VarStream;
 
 /// Largest relative diagonal correction accepted for model-defined correlations (a white
 /// noise of 1 % of the standard deviation); beyond it the model is rejected.
@@ -110,12 +111,8 @@ pub struct LatentProcess {
     order: usize,
     sd: [f64; MAX_COMPONENTS],
     whittle: Whittle,
-    /// q rows × (L·q): row r, entry i·q + c is Φ_{L, L−i}[r][c] (oldest sample first).
-    coef: Vec<f64>,
-    factor: Vec<f64>,
-    /// Doubled ring of the last L samples (standardised), so the window is contiguous.
-    hist: Vec<f64>,
-    head: usize,
+    /// History and, from sample L on, the frozen order-L filter.
+    var: VarStream,
     count: u64,
     noise: Gaussian,
     v: [f64; MAX_COMPONENTS],
@@ -214,11 +211,8 @@ impl LatentProcess {
             q,
             order,
             sd,
-            factor: whittle.innovation_factor().to_vec(),
             whittle,
-            coef: vec![0.0; q * order * q],
-            hist: vec![0.0; 2 * order * q],
-            head: 0,
+            var: VarStream::new(q, order),
             count: 0,
             noise,
             v: [0.0; MAX_COMPONENTS],
@@ -239,11 +233,11 @@ impl LatentProcess {
     /// The next sample (x, x′, x″) in physical units; x′, x″ are NaN for angle-only models.
     /// Sample k < L uses the order-k filter (so the sequence is exactly stationary from the
     /// first sample: X = A V of eq. (23)); from k = L on the frozen order-L filter.
+    /// (For a `[[cross]]` group of more components: its first three.)
     pub fn next_sample(&mut self) -> [f64; 3] {
-        let mut out = [f64::NAN; 3];
-        let q = self.q.min(3);
-        self.next_into(&mut out[..q]);
-        out
+        let mut all = [f64::NAN; MAX_COMPONENTS];
+        self.next_into(&mut all[..self.q]);
+        [all[0], all[1], all[2]]
     }
 
     /// Components of the latent process.
@@ -252,136 +246,48 @@ impl LatentProcess {
     }
 
     /// The next sample of all q components (physical units) into `out[..q]`.
+    /// Sample k < L uses the order-k filter (so the sequence is exactly stationary from the
+    /// first sample: X = A V of eq. (23)); from k = L on the frozen order-L filter.
     pub fn next_into(&mut self, out: &mut [f64]) {
         let q = self.q;
+        let k = self.count as usize;
+        self.count += 1;
+        if k >= self.order {
+            let z = self.var.next(&mut self.noise);
+            for m in 0..q {
+                out[m] = z[m] * self.sd[m];
+            }
+            return;
+        }
         for v in self.v.iter_mut().take(q) {
             *v = self.noise.sample();
         }
         let mut z = [0.0; MAX_COMPONENTS];
-        let k = self.count as usize;
-        if k < self.order {
-            let phi = self.whittle.forward();
-            for j in 1..=k {
-                let blk = &phi[(j - 1) * q * q..j * q * q];
-                let past = &self.hist[(k - j) * q..(k - j + 1) * q];
-                for r in 0..q {
-                    for c in 0..q {
-                        z[r] += blk[r * q + c] * past[c];
-                    }
-                }
-            }
-            let l = self.whittle.innovation_factor();
+        let phi = self.whittle.forward();
+        for j in 1..=k {
+            let blk = &phi[(j - 1) * q * q..j * q * q];
+            let past = self.var.past(j);
             for r in 0..q {
-                for c in 0..=r {
-                    z[r] += l[r * q + c] * self.v[c];
-                }
-            }
-        } else {
-            let w = self.order * q;
-            let window = &self.hist[self.head * q..self.head * q + w];
-            if q == 3 {
-                let d = dot3(
-                    &self.coef[..w],
-                    &self.coef[w..2 * w],
-                    &self.coef[2 * w..3 * w],
-                    window,
-                );
-                z[..3].copy_from_slice(&d);
-            } else {
-                for (r, zr) in z.iter_mut().enumerate().take(q) {
-                    *zr = dot(&self.coef[r * w..(r + 1) * w], window);
-                }
-            }
-            for (r, zr) in z.iter_mut().enumerate().take(q) {
-                for c in 0..=r {
-                    *zr += self.factor[r * q + c] * self.v[c];
+                for c in 0..q {
+                    z[r] += blk[r * q + c] * past[c];
                 }
             }
         }
-        // push into the doubled ring
-        let w = self.order * q;
-        let pos = self.head * q;
-        self.hist[pos..pos + q].copy_from_slice(&z[..q]);
-        self.hist[pos + w..pos + w + q].copy_from_slice(&z[..q]);
-        self.head = (self.head + 1) % self.order;
-        self.count += 1;
-        if k < self.order {
-            if k + 1 < self.order {
-                // the recursion succeeded to this order in `build`, with the same numbers
-                let _ = self.whittle.advance();
-            } else {
-                self.freeze();
+        let l = self.whittle.innovation_factor();
+        for r in 0..q {
+            for c in 0..=r {
+                z[r] += l[r * q + c] * self.v[c];
             }
+        }
+        self.var.push(&z[..q]);
+        // the recursion succeeded to every order up to L in `build`, with the same numbers
+        let _ = self.whittle.advance();
+        if k + 1 == self.order {
+            self.var
+                .freeze(self.whittle.forward(), self.whittle.innovation_factor());
         }
         for m in 0..q {
             out[m] = z[m] * self.sd[m];
         }
     }
-
-    /// Takes the order-L filter: called once, when sample L − 1 is out.
-    fn freeze(&mut self) {
-        let (q, l) = (self.q, self.order);
-        let _ = self.whittle.advance();
-        let phi = self.whittle.forward();
-        let w = l * q;
-        for r in 0..q {
-            for i in 0..l {
-                let blk = &phi[(l - i - 1) * q * q..(l - i) * q * q]; // Φ_{L, L−i}
-                for c in 0..q {
-                    self.coef[r * w + i * q + c] = blk[r * q + c];
-                }
-            }
-        }
-        self.factor
-            .copy_from_slice(self.whittle.innovation_factor());
-    }
-}
-
-/// Dot product with four fixed accumulators: vectorisable, and the summation order does
-/// not depend on the CPU's vector width (same bytes everywhere).
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let ca = a.chunks_exact(4);
-    let cb = b.chunks_exact(4);
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
-    }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
-/// Three dot products against the same window in one pass (the window is read once), with
-/// the same fixed four-accumulator summation order as [`dot`].
-#[inline]
-fn dot3(a: &[f64], b: &[f64], c: &[f64], x: &[f64]) -> [f64; 3] {
-    let n = x.len() / 4 * 4;
-    let (mut sa, mut sb, mut sc) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
-    let (a4, b4, c4, x4) = (&a[..n], &b[..n], &c[..n], &x[..n]);
-    for i in (0..n).step_by(4) {
-        let (xa, aa, bb, cc) = (&x4[i..i + 4], &a4[i..i + 4], &b4[i..i + 4], &c4[i..i + 4]);
-        for k in 0..4 {
-            sa[k] += aa[k] * xa[k];
-            sb[k] += bb[k] * xa[k];
-            sc[k] += cc[k] * xa[k];
-        }
-    }
-    let mut out = [
-        (sa[0] + sa[1]) + (sa[2] + sa[3]),
-        (sb[0] + sb[1]) + (sb[2] + sb[3]),
-        (sc[0] + sc[1]) + (sc[2] + sc[3]),
-    ];
-    for i in n..x.len() {
-        out[0] += a[i] * x[i];
-        out[1] += b[i] * x[i];
-        out[2] += c[i] * x[i];
-    }
-    out
 }

@@ -18,11 +18,13 @@ pub mod correlation;
 pub mod cross;
 pub mod error;
 pub mod generator;
+mod kernel;
 pub mod latent;
 pub mod levinson;
 pub mod limit;
 mod matrix;
 pub mod portable;
+mod var;
 
 /// Most channels one sea may have (the pipeline's fixed-size messages).
 pub const MAX_CHANNELS: usize = 8;

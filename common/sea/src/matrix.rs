@@ -2,8 +2,34 @@
 //! latent processes, so plain loops beat any library here and keep the order of
 //! floating-point operations fixed (bit-reproducible results).
 
-/// out −= a·b (q×q).
+/// out −= a·b (q×q). The 1×1 and 3×3 cases (angle-only and (x, x′, x″) latents) are
+/// instantiated with a constant size so the compiler unrolls them: the recursion's inner
+/// loop, O(n q³) per order, is most of the build and start-up time. Same operations in the
+/// same order for every size, so the results are bit-identical to the generic loop.
 pub fn mul_sub(a: &[f64], b: &[f64], q: usize, out: &mut [f64]) {
+    match q {
+        1 => mul_sub_n::<1>(a, b, out),
+        2 => mul_sub_n::<2>(a, b, out),
+        3 => mul_sub_n::<3>(a, b, out),
+        _ => mul_sub_dyn(a, b, q, out),
+    }
+}
+
+#[inline(always)]
+fn mul_sub_n<const Q: usize>(a: &[f64], b: &[f64], out: &mut [f64]) {
+    let (a, b, out) = (&a[..Q * Q], &b[..Q * Q], &mut out[..Q * Q]);
+    for i in 0..Q {
+        for j in 0..Q {
+            let mut s = 0.0;
+            for k in 0..Q {
+                s += a[i * Q + k] * b[k * Q + j];
+            }
+            out[i * Q + j] -= s;
+        }
+    }
+}
+
+fn mul_sub_dyn(a: &[f64], b: &[f64], q: usize, out: &mut [f64]) {
     for i in 0..q {
         for j in 0..q {
             let mut s = 0.0;
