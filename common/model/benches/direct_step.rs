@@ -40,7 +40,10 @@ fn direct(h: &[f64]) -> DirectChannel {
 fn bench(c: &mut Criterion) {
     let z = roll();
     let mut g = c.benchmark_group("direct_model_per_sample");
-    for (name, h) in [("direct_10_horizons", &H10[..]), ("direct_3_horizons", &H3[..])] {
+    for (name, h) in [
+        ("direct_10_horizons", &H10[..]),
+        ("direct_3_horizons", &H3[..]),
+    ] {
         let mut m = direct(h);
         let mut i = 0;
         g.bench_function(name, |b| {
