@@ -102,6 +102,6 @@ path = "alloc_r.csv"
         after - before
     );
     // the counter does count this thread's allocations (the test can fail)
-    let v = vec![1u8; 16];
-    assert!(allocations() > after && v[0] == 1);
+    let v = std::hint::black_box(String::from("counted"));
+    assert!(allocations() > after && !v.is_empty());
 }
