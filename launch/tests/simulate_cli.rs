@@ -63,6 +63,24 @@ fn writes_series_truth_and_limits_deterministically() {
     };
     let stderr = run("a.csv");
     assert!(stderr.contains("latent roll: order L ="), "{stderr}");
+    // figures are formatted for people: "(98.1 s)", "correction 3.65e-10", no binary noise
+    for line in stderr.lines().filter(|l| l.contains("order L =")) {
+        let secs = line
+            .split(" lags (")
+            .nth(1)
+            .and_then(|r| r.split(" s)").next());
+        let secs = secs.unwrap_or_else(|| panic!("no seconds in {line}"));
+        assert!(
+            secs.parse::<f64>().is_ok() && secs.split('.').nth(1).is_none_or(|d| d.len() <= 3),
+            "{line}"
+        );
+        let eps = line.split("diagonal correction ").nth(1).unwrap_or("");
+        let eps = eps.split(' ').next().unwrap_or("");
+        assert!(
+            eps == "0" || (eps.len() <= 9 && eps.parse::<f64>().is_ok()),
+            "{line}"
+        );
+    }
     run("b.csv");
     let a = std::fs::read(d.join("a.csv")).unwrap();
     assert_eq!(

@@ -35,6 +35,27 @@ pub struct Args {
     pub verbose: bool,
 }
 
+/// Seconds for people: at most 3 decimals, no trailing zeros (2215 × 0.05 is
+/// 110.75000000000001 in binary; the report says 110.75 s).
+fn seconds(x: f64) -> String {
+    let s = format!("{x:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+/// The relative diagonal correction ε, three significant digits (`3.65e-10`), or `0`.
+fn correction(eps: f64) -> String {
+    if eps == 0.0 {
+        "0".into()
+    } else {
+        format!("{eps:.2e}")
+    }
+}
+
 fn sea_error(e: SeaError) -> CliError {
     CliError::input(format!("sea: {e}"))
 }
@@ -62,13 +83,13 @@ pub fn run(args: Args) -> CliResult {
     if args.verbose {
         for l in &report.latents {
             eprintln!(
-                "swellcast simulate: sea {} latent {}: order L = {} lags ({} s), components {}, diagonal correction {:e}{}",
+                "swellcast simulate: sea {} latent {}: order L = {} lags ({} s), components {}, diagonal correction {}{}",
                 report.sea,
                 l.name,
                 l.order,
-                l.order as f64 * cfg.dt,
+                seconds(l.order as f64 * cfg.dt),
                 l.components,
-                l.correction,
+                correction(l.correction),
                 l.lost_pd_at.map(|k| format!(" (positive definiteness lost at lag {k})")).unwrap_or_default()
             );
         }
