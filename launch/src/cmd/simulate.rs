@@ -72,7 +72,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let cfg = SeaConfig::load(&args.sea).map_err(sea_error)?;
     let samples = (args.duration / cfg.dt).round();
-    if samples < 1.0 || samples > 1e10 {
+    if !(1.0..=1e10).contains(&samples) {
         return Err(CliError::input(format!(
             "--duration {} s gives {samples} samples at dt = {} s",
             args.duration, cfg.dt
