@@ -113,6 +113,39 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
     check(&v, 1.22, 1.40, (0.93, 0.975), (0.45, 0.58));
 }
 
+/// A heading against its own limit (the best linear predictor from its noisy increments,
+/// drift included). Measured (seed 3): angle/limit 1.034/1.056, rate/limit 1.067/1.083 at
+/// 0.5/1.0 s. The lower bound checks the limit is one: no predictor beats it beyond the
+/// sampling error of a 300 s window.
+#[test]
+fn heading_near_its_increment_limit_and_calibrated() {
+    let v = skill(&[
+        "--sea",
+        "moderate",
+        "--duration",
+        "420",
+        "--skip",
+        "120",
+        "--seed",
+        "3",
+        "--horizon",
+        "0.5,1.0",
+        "--channel",
+        "yaw",
+        "--model",
+        "direct",
+    ]);
+    check(&v, 1.15, 1.25, (0.93, 0.975), (0.45, 0.58));
+    for r in rows(&v, "direct") {
+        let a = num(r, "ratio", Some(0));
+        assert!(
+            a >= 0.95,
+            "yaw at {} s: angle/limit {a} below the limit",
+            r["horizon_s"]
+        );
+    }
+}
+
 /// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 200 s; the window 120–180 s
 /// after the change. Measured: angle/limit pitch 1.13/1.23, roll 1.28/1.49 (0.5/1.0 s) —
 /// the 1.2× within 60 s is not met (docs/skill.md); these bounds catch a

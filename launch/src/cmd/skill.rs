@@ -5,9 +5,9 @@
 //! exactly as `swellcast predict` would (same library types, same order: predict from
 //! sample K with parameters through K − 1, then update), and compares each prediction
 //! of K + l with the truth at K + l. The Wiener limit is the sea's own best linear
-//! predictor from noisy samples (`prediction_limit`); for a heading it is the limit of
-//! the wave-induced part alone (a lower bound). The paper model is always scored, as
-//! the baseline.
+//! predictor from noisy samples (`prediction_limit`); for a heading, whose increments
+//! are stationary, the best linear predictor from its noisy past increments, drift and
+//! all (`heading_prediction_limit`). The paper model is always scored, as the baseline.
 
 mod change;
 mod runner;
@@ -19,7 +19,10 @@ use runner::{Runner, Scored, MODELS};
 use score::{Row, Score};
 use swellcast_csv::is_circular;
 use swellcast_model::MAX_HORIZONS;
-use swellcast_sea::{prediction_limit, SeaConfig, SeaGenerator, SeaSample};
+use swellcast_sea::{
+    heading_prediction_limit, prediction_limit, SeaConfig, SeaError, SeaGenerator, SeaSample,
+    WienerLimit,
+};
 
 /// Score models on a simulated sea (see docs/skill.md).
 #[derive(clap::Args, Debug)]
@@ -330,7 +333,7 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
     for &c in channels {
         let ci = channels.iter().position(|&x| x == c).unwrap_or(0);
         for (hi, &h) in horizons.iter().enumerate() {
-            let lim = prediction_limit(limit_cfg, c, steps[hi] as f64 * dt).map_err(|e| {
+            let lim = limit_of(limit_cfg, c, steps[hi] as f64 * dt).map_err(|e| {
                 CliError::runtime(format!("Wiener limit of {} at {h} s: {e}", names[c]))
             })?;
             let limit = [lim.angle_rms, lim.rate_rms, lim.accel_rms];
@@ -340,6 +343,16 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
         }
     }
     Ok(rows)
+}
+
+/// The Wiener limit of channel `c`: a heading's from its increments (wave part, integrated
+/// turn rate and noise), any other channel's from its samples.
+fn limit_of(cfg: &SeaConfig, c: usize, horizon_s: f64) -> Result<WienerLimit, SeaError> {
+    if cfg.channels[c].heading.is_some() {
+        heading_prediction_limit(cfg, c, horizon_s)
+    } else {
+        prediction_limit(cfg, c, horizon_s)
+    }
 }
 
 fn table(rows: &[Row]) -> String {
