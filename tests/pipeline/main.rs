@@ -6,7 +6,8 @@ use swellcast_wire::ipc::{plain_node, Inlet};
 use swellcast_wire::topics::{HEARTBEAT, HEARTBEAT_QOS};
 use swellcast_wire::{Flow, Heartbeat, Role};
 
-const ROWS: usize = 1200; // 60 s at 20 Hz: 40 s of rows after the 20 s warm-up
+const ROWS: usize = 1200; // 60 s at 20 Hz: 40 s of rows after the paper's 20 s warm-up
+const DIRECT_ROWS: usize = 2000; // 100 s: the direct model past its warm-up and fallback
 
 fn same_bytes(a: &std::path::Path, b: &std::path::Path) {
     let (x, y) = (
@@ -28,37 +29,48 @@ fn same_bytes(a: &std::path::Path, b: &std::path::Path) {
     );
 }
 
-#[test]
-fn csv_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
+fn replay_twice_equals_offline(model: Model, rows: usize) {
     let s = Scratch::new("replay");
     let csv = s.path("ship.csv");
-    write_ship_csv(&csv, ROWS, 1, ["pitch", "roll", "yaw"]);
+    write_ship_csv(&csv, rows, 1, ["pitch", "roll", "yaw"]);
     let offline = s.path("offline.csv");
-    offline_predict(&csv, &offline);
+    offline_predict(&csv, &offline, model);
     for run in 0..2 {
         let prefix = unique_prefix("replay");
         let _shm = ShmGuard(prefix.clone());
         let out = s.path(&format!("pipeline{run}.csv"));
-        replay_and_record(&s, &csv, &prefix, &out);
+        replay_and_record(&s, &csv, &prefix, &out, model);
         same_bytes(&out, &offline);
     }
 }
 
+/// The default model (direct, issue 5): 100 s, so the rows cover its warm-up hold
+/// (30 s), its fallback until the regressors' span has settled (~60 s) and the model.
 #[test]
-fn two_pipelines_with_different_prefixes_run_side_by_side_without_cross_talk() {
+fn csv_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
+    replay_twice_equals_offline(Model::Default, DIRECT_ROWS);
+}
+
+#[test]
+fn paper_model_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
+    replay_twice_equals_offline(Model::Paper, ROWS);
+}
+
+#[test]
+fn two_pipelines_with_different_prefixes_and_models_run_side_by_side_without_cross_talk() {
     let s = Scratch::new("pair");
     let (a, b) = (s.path("a.csv"), s.path("b.csv"));
     write_ship_csv(&a, ROWS, 2, ["pitch", "roll", "yaw"]);
-    write_ship_csv(&b, ROWS + 40, 3, ["p2", "r2", "heading"]);
+    write_ship_csv(&b, DIRECT_ROWS + 40, 3, ["p2", "r2", "heading"]);
     let (oa, ob) = (s.path("oa.csv"), s.path("ob.csv"));
-    offline_predict(&a, &oa);
-    offline_predict(&b, &ob);
+    offline_predict(&a, &oa, Model::Paper);
+    offline_predict(&b, &ob, Model::Default);
     let (pa, pb) = (unique_prefix("pairA"), unique_prefix("pairB"));
     let _g = (ShmGuard(pa.clone()), ShmGuard(pb.clone()));
     let (ra, rb) = (s.path("ra.csv"), s.path("rb.csv"));
     std::thread::scope(|sc| {
-        let h = sc.spawn(|| replay_and_record(&s, &a, &pa, &ra));
-        replay_and_record(&s, &b, &pb, &rb);
+        let h = sc.spawn(|| replay_and_record(&s, &a, &pa, &ra, Model::Paper));
+        replay_and_record(&s, &b, &pb, &rb, Model::Default);
         h.join().expect("pipeline A");
     });
     same_bytes(&ra, &oa);
@@ -92,7 +104,7 @@ fn realtime_run(s: &Scratch, prefix: &str) -> Proc {
     let csv = s.path("long.csv");
     write_ship_csv(&csv, 20 * 600, 4, ["pitch", "roll", "yaw"]);
     let cfg = s.path("rt.toml");
-    write_replay_config(&cfg, &csv, "4.0", 0); // 80 Hz, real-time flow
+    write_replay_config(&cfg, &csv, "4.0", 0, Model::Default); // 80 Hz, real-time flow
     let mut run = swellcast();
     run.args(["run", "--json", "--prefix", prefix, "--config"])
         .arg(&cfg);

@@ -98,10 +98,23 @@ pub fn write_ship_csv(path: &Path, rows: usize, seed: u64, names: [&str; 3]) {
     std::fs::write(path, s).expect("write csv");
 }
 
+/// The two models, by their `swellcast predict --model` / `[model] kind` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    /// The config's default (no `[model]` table): must be the same as `swellcast
+    /// predict`'s default (no `--model`), the direct model.
+    Default,
+    Paper,
+}
+
 /// A replay config for `csv` (lossless at max speed unless `speed` is a factor).
-pub fn write_replay_config(path: &Path, csv: &Path, speed: &str, recorders: usize) {
+pub fn write_replay_config(path: &Path, csv: &Path, speed: &str, recorders: usize, model: Model) {
+    let model = match model {
+        Model::Default => "",
+        Model::Paper => "[model]\nkind = \"paper\"\n",
+    };
     let text = format!(
-        "horizons = [0.1, 0.5, 1.0]\nwait_for_recorders = {recorders}\n[source]\nkind = \"csv\"\npath = \"{}\"\nspeed = {speed}\n[supervisor]\nheartbeat_ms = 200\nheartbeat_timeout_ms = 2000\nrestart_backoff_ms = 50\n",
+        "horizons = [0.1, 0.5, 1.0]\nwait_for_recorders = {recorders}\n[source]\nkind = \"csv\"\npath = \"{}\"\nspeed = {speed}\n{model}[supervisor]\nheartbeat_ms = 200\nheartbeat_timeout_ms = 2000\nrestart_backoff_ms = 50\n",
         csv.display()
     );
     std::fs::write(path, text).expect("write config");
@@ -196,30 +209,25 @@ impl Drop for ShmGuard {
     }
 }
 
-/// `swellcast predict --model paper` (the pipeline runs the paper model) on `csv` with
-/// the replay configs' horizons.
-pub fn offline_predict(csv: &Path, out: &Path) {
-    let s = swellcast()
-        .args([
-            "predict",
-            "--model",
-            "paper",
-            "--horizon",
-            "0.1,0.5,1.0",
-            "--input",
-        ])
+/// `swellcast predict` on `csv` with the replay configs' horizons: without `--model`
+/// for [`Model::Default`] (so a change of either default shows), else `--model paper`.
+pub fn offline_predict(csv: &Path, out: &Path, model: Model) {
+    let mut cmd = swellcast();
+    cmd.args(["predict", "--horizon", "0.1,0.5,1.0", "--input"])
         .arg(csv)
         .arg("--output")
-        .arg(out)
-        .status()
-        .expect("swellcast predict");
+        .arg(out);
+    if model == Model::Paper {
+        cmd.args(["--model", "paper"]);
+    }
+    let s = cmd.status().expect("swellcast predict");
     assert!(s.success(), "swellcast predict failed: {s}");
 }
 
 /// Replays `csv` through a pipeline under `prefix` and records it into `out`.
-pub fn replay_and_record(scratch: &Scratch, csv: &Path, prefix: &str, out: &Path) {
+pub fn replay_and_record(scratch: &Scratch, csv: &Path, prefix: &str, out: &Path, model: Model) {
     let cfg = scratch.path(&format!("{prefix}replay.toml"));
-    write_replay_config(&cfg, csv, "\"max\"", 1);
+    write_replay_config(&cfg, csv, "\"max\"", 1, model);
     let mut rec = swellcast();
     rec.args(["record", "--until-end", "--prefix", prefix, "--output"])
         .arg(out);

@@ -60,6 +60,8 @@ unsafe impl WireMessage for crate::AttitudeFrame {}
 // SAFETY: as above.
 unsafe impl WireMessage for crate::ChannelParams {}
 // SAFETY: as above.
+unsafe impl WireMessage for crate::DirectChannelParams {}
+// SAFETY: as above.
 unsafe impl WireMessage for crate::PredictionSet {}
 // SAFETY: as above.
 unsafe impl WireMessage for crate::PointingSolution {}
@@ -251,6 +253,28 @@ impl<T: WireMessage> Outlet<T> {
             uninit.assume_init()
         };
         fill(sample.payload_mut());
+        sample.send().map_err(|e| ipc_err("send", &self.topic, e))?;
+        self.notifier
+            .notify()
+            .map_err(|e| ipc_err("notify", &self.topic, e))?;
+        Ok(())
+    }
+
+    /// Loans a sample and lets `fill` initialise it in place without zeroing it first:
+    /// for the ~34 KB direct parameter block, one pass over shared memory instead of two,
+    /// and no copy of the message anywhere else.
+    ///
+    /// # Safety
+    /// `fill` must initialise every byte of the `T` behind the pointer (every field of a
+    /// padding-free `T`; the wire types assert their size equals the sum of their fields).
+    pub unsafe fn publish_uninit(&self, fill: impl FnOnce(*mut T)) -> Result<(), WireError> {
+        let mut uninit = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| ipc_err("loan", &self.topic, e))?;
+        fill(uninit.payload_mut().as_mut_ptr());
+        // SAFETY: the caller initialised every byte (this function's contract).
+        let sample = unsafe { uninit.assume_init() };
         sample.send().map_err(|e| ipc_err("send", &self.topic, e))?;
         self.notifier
             .notify()

@@ -8,6 +8,7 @@
 //! Data path: loan a sample in shared memory, write it in place, send, notify
 //! ([`ipc::Outlet::publish`]). Topics and QoS live in [`topics`], never repeated.
 
+pub mod direct_params;
 pub mod flow;
 pub mod frame;
 pub mod heartbeat;
@@ -21,6 +22,7 @@ pub mod prediction;
 pub mod stamps;
 pub mod topics;
 
+pub use direct_params::DirectChannelParams;
 pub use flow::Flow;
 pub use frame::{frame_status, AttitudeFrame, Source};
 pub use heartbeat::{beat_flags, Heartbeat, Role};
@@ -28,5 +30,7 @@ pub use limits::*;
 pub use params::ChannelParams;
 pub use plan::Plan;
 pub use pointing::PointingSolution;
-pub use prediction::{quality, set_status, ChannelForecast, HorizonForecast, PredictionSet};
+pub use prediction::{
+    model_kind, quality, set_status, ChannelForecast, HorizonForecast, PredictionSet,
+};
 pub use stamps::{now_ns, Stamps};

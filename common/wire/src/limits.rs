@@ -12,3 +12,7 @@ pub const MAX_AR_ORDER: usize = 64;
 pub const MAX_MA_ORDER: usize = 8;
 /// Bytes of a channel name on the wire (UTF-8, NUL padded).
 pub const NAME_LEN: usize = 16;
+/// Regressors of the direct model (its `MAX_REGRESSORS`, tuned in the model crate).
+pub const MAX_DIRECT_REGRESSORS: usize = swellcast_model::direct::MAX_REGRESSORS;
+/// Whole-sample steps of the direct model (its `MAX_STEPS`).
+pub const MAX_DIRECT_STEPS: usize = swellcast_model::direct::MAX_STEPS;

@@ -44,11 +44,46 @@ pub struct ChannelPlan {
     pub model: ModelPlan,
 }
 
-/// Overrides of the paper's model spec (`ModelSpec::paper(dt, circular)`); `None` keeps
+/// Which model the pipeline runs: the same choice as `swellcast predict --model`, with the
+/// same default (direct).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelChoice {
+    #[default]
+    Direct,
+    Paper,
+}
+
+impl ModelChoice {
+    /// The model crate's kind.
+    pub fn kind(self) -> swellcast_model::ModelKind {
+        match self {
+            ModelChoice::Direct => swellcast_model::ModelKind::Direct,
+            ModelChoice::Paper => swellcast_model::ModelKind::Paper,
+        }
+    }
+    /// `ChannelForecast::model` value.
+    pub fn wire(self) -> u32 {
+        match self {
+            ModelChoice::Direct => crate::prediction::model_kind::DIRECT,
+            ModelChoice::Paper => crate::prediction::model_kind::PAPER,
+        }
+    }
+}
+
+/// The model and its overrides. `kind` picks the model (default direct, as `swellcast
+/// predict`); diff/ar_order/ma_order/forgetting override the paper's spec
+/// (`ModelSpec::paper(dt, circular)`) and apply to `kind = "paper"` only; `None` keeps
 /// the model crate's default, which is also what `swellcast predict` uses.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelPlan {
+    #[serde(default)]
+    pub kind: ModelChoice,
+    /// Tolerance (degrees) of the reliability horizon (issue 5): the longest horizon
+    /// whose 95 % half-width stays below it. `None`: the direct model's default.
+    #[serde(default)]
+    pub tolerance_deg: Option<f64>,
     pub diff: Option<usize>,
     pub ar_order: Option<usize>,
     pub ma_order: Option<usize>,

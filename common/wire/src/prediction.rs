@@ -46,29 +46,43 @@ pub struct HorizonForecast {
 
 const _: () = assert!(core::mem::size_of::<HorizonForecast>() == 80);
 
-/// All horizons of one channel.
+/// `ChannelForecast::model`: which model made the forecasts.
+pub mod model_kind {
+    pub const PAPER: u32 = 1;
+    pub const DIRECT: u32 = 2;
+}
+
+/// All horizons of one channel. v2: the reliability horizon and the model kind.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("swellcast.ChannelForecast.v1")]
+#[type_name("swellcast.ChannelForecast.v2")]
 pub struct ChannelForecast {
     /// The sample z_k the forecasts start from, degrees.
     pub z: f64,
-    /// σ_a of the parameters used.
+    /// Paper model: σ_a of the parameters used (eq. 10). Direct model: the out-of-sample
+    /// error sd of its one-step prediction (`sd_angle[0]` of the parameters used), its
+    /// counterpart of the innovation sd; infinite until it has an estimate.
     pub sigma_a: f64,
+    /// Reliability horizon (issue 5), s: the longest horizon whose 95 % half-width
+    /// (1.96·sd) stays within the plan's tolerance at every shorter horizon; 0 if none.
+    /// Direct model: over whole-sample steps, as `AnyChannelModel::reliable_horizon_s`;
+    /// paper model: over the configured horizons.
+    pub reliable_s: f64,
     /// `ChannelParams::through` of the parameters used (`u64::MAX`: initial).
     pub params_through: u64,
     /// `quality` bits.
     pub quality: u32,
-    pub _reserved: u32,
+    /// [`model_kind`] value.
+    pub model: u32,
     pub horizons: [HorizonForecast; MAX_HORIZONS],
 }
 
-const _: () = assert!(core::mem::size_of::<ChannelForecast>() == 32 + 80 * MAX_HORIZONS);
+const _: () = assert!(core::mem::size_of::<ChannelForecast>() == 40 + 80 * MAX_HORIZONS);
 
 /// The predictor's output for frame `seq`.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("swellcast.PredictionSet.v1")]
+#[type_name("swellcast.PredictionSet.v2")]
 pub struct PredictionSet {
     pub seq: u64,
     pub sample_time: f64,
@@ -88,15 +102,12 @@ impl PredictionSet {
     }
     /// Name of channel `c` (empty when out of range or not UTF-8).
     pub fn name(&self, c: usize) -> &str {
-        self.names
-            .get(c)
-            .map(crate::name::decode)
-            .unwrap_or("")
+        self.names.get(c).map(crate::name::decode).unwrap_or("")
     }
 }
 
 const _: () = assert!(
     core::mem::size_of::<PredictionSet>()
-        == 16 + 32 + NAME_LEN * MAX_CHANNELS + MAX_CHANNELS * (32 + 80 * MAX_HORIZONS) + 8
+        == 16 + 32 + NAME_LEN * MAX_CHANNELS + MAX_CHANNELS * (40 + 80 * MAX_HORIZONS) + 8
 );
 const _: () = assert!(core::mem::align_of::<PredictionSet>() == 8);

@@ -10,6 +10,9 @@ pub const RAW: &str = "swellcast/raw";
 pub const ATTITUDE: &str = "swellcast/attitude";
 /// Per-channel model parameters; the channel index is appended (`swellcast/params/3`).
 pub const PARAMS_PREFIX: &str = "swellcast/params/";
+/// The direct model's parameters (`DirectChannelParams`, a separate type and topic from
+/// the paper model's); the channel index is appended.
+pub const DIRECT_PARAMS_PREFIX: &str = "swellcast/direct_params/";
 /// Predictions of every channel and horizon, one set per frame.
 pub const PREDICTIONS: &str = "swellcast/predictions";
 /// The pointing consumer's deck-frame solutions.
@@ -20,6 +23,11 @@ pub const HEARTBEAT: &str = "swellcast/heartbeat";
 /// The parameter topic of channel `c`.
 pub fn params_topic(c: usize) -> String {
     format!("{PARAMS_PREFIX}{c}")
+}
+
+/// The direct parameter topic of channel `c`.
+pub fn direct_params_topic(c: usize) -> String {
+    format!("{DIRECT_PARAMS_PREFIX}{c}")
 }
 
 /// QoS of a data topic. Opening ports give these as minimum requirements, so every
@@ -55,6 +63,17 @@ pub const PARAMS_QOS: Qos = Qos {
     max_nodes: 3 * MAX_CHANNELS + 16,
 };
 
+/// The direct model's parameters (~34 KB each): a shorter buffer and fewer subscribers
+/// than [`PARAMS_QOS`] keep the publisher's shared-memory segment near 2 MB per channel.
+/// The predictor drains parameters whenever it wakes, so 16 is ample.
+pub const DIRECT_PARAMS_QOS: Qos = Qos {
+    buffer: 16,
+    history: 0,
+    max_publishers: 4,
+    max_subscribers: 4,
+    max_nodes: 3 * MAX_CHANNELS + 16,
+};
+
 /// Predictions and pointing solutions: pointing, recorders, the supervisor, tests.
 pub const OUTPUT_QOS: Qos = Qos {
     buffer: 32,
@@ -83,3 +102,11 @@ pub const MAX_LISTENERS: usize = 4 * MAX_CHANNELS + 16;
 /// the parameters through k − 1 are never evicted before frame k is predicted.
 pub const PARAMS_RING: usize = 128;
 const _: () = assert!(PARAMS_RING > FRAMES_QOS.buffer + PARAMS_QOS.buffer + 2);
+const _: () = assert!(PARAMS_RING > 2 * FRAMES_QOS.buffer + 2);
+
+/// The predictor's ring of direct parameters per channel (34 KB an entry, so smaller than
+/// [`PARAMS_RING`]). The estimate through k − 1 must survive until frame k is predicted:
+/// the newest estimate is at most one frames buffer (in the subscriber) plus one queue
+/// of pending frames (the predictor holds at most `FRAMES_QOS.buffer`) ahead of it.
+pub const DIRECT_PARAMS_RING: usize = 80;
+const _: () = assert!(DIRECT_PARAMS_RING > 2 * FRAMES_QOS.buffer + 2);

@@ -2,7 +2,10 @@
 //! (eq. 9) and σ_a (eq. 10), via `swellcast_model::Estimator` — the very code
 //! `ChannelModel` runs offline, so the pipeline's parameters are bit-identical.
 //!
-//! One process per channel: a crash in one channel touches no other.
+//! One process per channel: a crash in one channel touches no other. The direct model
+//! (the default, issue 5) has its own estimator in [`direct`].
+
+pub mod direct;
 
 use swellcast_model::{Estimator, ModelError, ModelSpec};
 use swellcast_service_kit::model::params_to_wire;

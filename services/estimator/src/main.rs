@@ -1,16 +1,24 @@
 //! `swellcast-estimator --plan FILE --channel N`: attitude frames in, channel N's
-//! parameters out, woken by the ingest's notifications.
+//! parameters out (the plan's model: `ChannelParams` for the paper model,
+//! `DirectChannelParams` for the direct one), woken by the ingest's notifications.
 
 use clap::Parser;
 use iceoryx2::prelude::*;
 use std::time::Duration;
+use swellcast_estimator::direct::DirectChannelEstimator;
 use swellcast_estimator::ChannelEstimator;
+use swellcast_service_kit::direct::{direct_spec_for, publish_direct_params};
 use swellcast_service_kit::{
     logging, model::spec_for, HeartbeatSender, ServiceArgs, ServiceResult,
 };
-use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc};
-use swellcast_wire::topics::{params_topic, ATTITUDE, FRAMES_QOS, PARAMS_QOS};
-use swellcast_wire::{beat_flags, AttitudeFrame, ChannelParams, Heartbeat, Role};
+use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc, WireError, WireMessage};
+use swellcast_wire::plan::ModelChoice;
+use swellcast_wire::topics::{
+    direct_params_topic, params_topic, Qos, ATTITUDE, DIRECT_PARAMS_QOS, FRAMES_QOS, PARAMS_QOS,
+};
+use swellcast_wire::{
+    beat_flags, AttitudeFrame, ChannelParams, DirectChannelParams, Heartbeat, Plan, Role,
+};
 
 fn main() -> std::process::ExitCode {
     logging::init("estimator");
@@ -23,6 +31,61 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+/// What the event loop needs of either model's estimator.
+trait Publishing {
+    type Msg: WireMessage;
+    const QOS: Qos;
+    fn topic(c: usize) -> String;
+    /// Updates with `f` and publishes the parameters through it.
+    fn publish(&mut self, f: &AttitudeFrame, out: &Outlet<Self::Msg>) -> Result<(), WireError>;
+    fn rejected(&self) -> u64;
+    fn frames(&self) -> u64;
+}
+
+impl Publishing for ChannelEstimator {
+    type Msg = ChannelParams;
+    const QOS: Qos = PARAMS_QOS;
+    fn topic(c: usize) -> String {
+        params_topic(c)
+    }
+    fn publish(&mut self, f: &AttitudeFrame, out: &Outlet<ChannelParams>) -> Result<(), WireError> {
+        out.publish(|p| {
+            self.on_frame(f, p);
+            p.stamps = f.stamps;
+        })
+    }
+    fn rejected(&self) -> u64 {
+        ChannelEstimator::rejected(self)
+    }
+    fn frames(&self) -> u64 {
+        ChannelEstimator::frames(self)
+    }
+}
+
+impl Publishing for DirectChannelEstimator {
+    type Msg = DirectChannelParams;
+    const QOS: Qos = DIRECT_PARAMS_QOS;
+    fn topic(c: usize) -> String {
+        direct_params_topic(c)
+    }
+    fn publish(
+        &mut self,
+        f: &AttitudeFrame,
+        out: &Outlet<DirectChannelParams>,
+    ) -> Result<(), WireError> {
+        match self.on_frame(f) {
+            Some((p, header)) => publish_direct_params(out, p, &header),
+            None => Ok(()),
+        }
+    }
+    fn rejected(&self) -> u64 {
+        DirectChannelEstimator::rejected(self)
+    }
+    fn frames(&self) -> u64 {
+        DirectChannelEstimator::frames(self)
+    }
+}
+
 fn run() -> ServiceResult {
     let args = ServiceArgs::parse();
     let plan = args.load_plan()?;
@@ -31,12 +94,23 @@ fn run() -> ServiceResult {
         .channels
         .get(c)
         .ok_or_else(|| format!("channel {c} not in the plan"))?;
-    let spec = spec_for(ch, plan.dt)?;
     let generation = swellcast_wire::ipc::generation_from_env();
-    let mut est = ChannelEstimator::new(&spec, c, generation)?;
+    match ch.model.kind {
+        ModelChoice::Paper => {
+            let est = ChannelEstimator::new(&spec_for(ch, plan.dt)?, c, generation)?;
+            serve(&plan, c, generation, est)
+        }
+        ModelChoice::Direct => {
+            let spec = direct_spec_for(ch, plan.dt, &plan.horizons)?;
+            let est = DirectChannelEstimator::new(&spec, c, generation)?;
+            serve(&plan, c, generation, est)
+        }
+    }
+}
 
+fn serve<E: Publishing>(plan: &Plan, c: usize, generation: u32, mut est: E) -> ServiceResult {
     let node = service_node(&plan.prefix, &format!("estimator-{c}"))?;
-    let out = Outlet::<ChannelParams>::create(&node, &params_topic(c), &PARAMS_QOS, plan.flow)?;
+    let out = Outlet::<E::Msg>::create(&node, &E::topic(c), &E::QOS, plan.flow)?;
     let frames = Inlet::<AttitudeFrame>::create_connected(
         &node,
         ATTITUDE,
@@ -45,7 +119,7 @@ fn run() -> ServiceResult {
         Duration::from_millis(plan.start_gate_ms),
     )?;
     let mut beat = HeartbeatSender::create(&node, Role::Estimator, c as u16)?;
-    tracing::info!(channel = %ch.name, generation, "estimator ready");
+    tracing::info!(channel = %plan.channels[c].name, generation, model = ?plan.channels[c].model.kind, "estimator ready");
 
     let waitset = WaitSetBuilder::new()
         .create::<Svc>()
@@ -79,11 +153,7 @@ fn run() -> ServiceResult {
                     counters.flags |= beat_flags::END_OF_STREAM;
                     continue;
                 }
-                let r = out.publish(|p| {
-                    est.on_frame(&f, p);
-                    p.stamps = f.stamps;
-                });
-                match r {
+                match est.publish(&f, &out) {
                     Ok(()) => counters.published += 1,
                     Err(e) => {
                         counters.errors += 1;

@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod beat;
+pub mod direct;
 pub mod gate;
 pub mod logging;
 pub mod model;

@@ -1,30 +1,51 @@
 //! The predictor's cycle, free of IPC: frames and parameters in, prediction sets out.
 //!
 //! For frame k it forecasts every channel with the parameters estimated through
-//! k − 1 (eq. (4) predicts with α⁽ᴺ⁻¹⁾), via `swellcast_model::Forecaster` — the code
-//! `ChannelModel` runs offline. Frames wait in a bounded queue until every channel's
-//! parameters through k − 1 have arrived, or until the deadline after the frame's
-//! arrival: then the newest parameters are used and the channel is flagged stale, so a
-//! late channel never blocks the others for longer than the deadline.
+//! k − 1 (eq. (4) predicts with α⁽ᴺ⁻¹⁾), with the plan's model: the paper's
+//! `Forecaster` ([`paper`]) or the direct model's `DirectForecaster` ([`direct`]) — the
+//! code `swellcast predict` runs offline. Frames wait in a bounded queue until every
+//! channel's parameters through k − 1 have arrived, or until the deadline after the
+//! frame's arrival: then the newest parameters are used and the channel is flagged
+//! stale, so a late channel never blocks the others for longer than the deadline.
 
+pub mod direct;
+pub mod paper;
 pub mod ring;
 
-use ring::ParamsRing;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
-use swellcast_model::{Forecaster, ModelParams, ParamFlags, Prediction};
+use swellcast_service_kit::direct::direct_spec_for;
 use swellcast_service_kit::model::{params_from_wire, spec_for};
-use swellcast_wire::topics::PARAMS_RING;
+use swellcast_wire::plan::ModelChoice;
 use swellcast_wire::{
-    name, quality, set_status, AttitudeFrame, ChannelParams, HorizonForecast, Plan, PredictionSet,
-    NAME_LEN,
+    name, quality, set_status, AttitudeFrame, ChannelParams, DirectChannelParams, Plan,
+    PredictionSet, NAME_LEN,
 };
 
-struct ChannelPredictor {
-    forecaster: Forecaster,
-    ring: ParamsRing,
-    initial: ModelParams,
-    out: Vec<Prediction>,
+/// One channel, with the plan's model.
+enum ChannelPredictor {
+    Paper(Box<paper::PaperChannel>),
+    Direct(Box<direct::DirectChannel>),
+}
+
+impl ChannelPredictor {
+    fn ready_for(&self, need: u64) -> bool {
+        match self {
+            ChannelPredictor::Paper(c) => c.ready_for(need),
+            ChannelPredictor::Direct(c) => c.ready_for(need),
+        }
+    }
+    fn predict(
+        &mut self,
+        need: Option<u64>,
+        z: f64,
+        w: &mut swellcast_wire::ChannelForecast,
+    ) -> u32 {
+        match self {
+            ChannelPredictor::Paper(c) => c.predict(need, z, w),
+            ChannelPredictor::Direct(c) => c.predict(need, z, w),
+        }
+    }
 }
 
 /// Counters the heartbeat reports.
@@ -34,9 +55,12 @@ pub struct PredictorCounters {
     pub predicted: u64,
     /// Channel forecasts made with stale or missing parameters.
     pub stale: u64,
-    /// Parameters for a channel not in the plan.
+    /// Parameters for a channel not in the plan, or of the other model.
     pub rejected: u64,
 }
+
+/// A model or plan error at construction.
+pub type BuildError = Box<dyn std::error::Error>;
 
 pub struct Predictor {
     channels: Vec<ChannelPredictor>,
@@ -51,23 +75,21 @@ pub struct Predictor {
 impl Predictor {
     /// `wait`: how long a frame may wait for its parameters (the real-time deadline, or
     /// the lossless last resort); `capacity`: frames held while waiting.
-    pub fn new(
-        plan: &Plan,
-        wait: Duration,
-        capacity: usize,
-    ) -> Result<Self, swellcast_model::ModelError> {
+    pub fn new(plan: &Plan, wait: Duration, capacity: usize) -> Result<Self, BuildError> {
         let mut channels = Vec::with_capacity(plan.channels.len());
         let mut names = [[0u8; NAME_LEN]; swellcast_wire::MAX_CHANNELS];
         for (c, ch) in plan.channels.iter().enumerate() {
-            let spec = spec_for(ch, plan.dt)?;
-            // The parameters before any estimate, exactly what ChannelModel hands the
-            // forecaster for sample 0.
-            let initial = ModelParams::empty(spec.ar_order, spec.ma_order);
-            channels.push(ChannelPredictor {
-                forecaster: Forecaster::new(&spec, &plan.horizons)?,
-                ring: ParamsRing::new(PARAMS_RING, initial),
-                initial,
-                out: vec![Prediction::default(); plan.horizons.len()],
+            // the reliability tolerance: the plan's, else the direct model's default
+            let dspec = direct_spec_for(ch, plan.dt, &plan.horizons)?;
+            channels.push(match ch.model.kind {
+                ModelChoice::Paper => ChannelPredictor::Paper(Box::new(paper::PaperChannel::new(
+                    &spec_for(ch, plan.dt)?,
+                    &plan.horizons,
+                    dspec.tolerance_deg,
+                )?)),
+                ModelChoice::Direct => ChannelPredictor::Direct(Box::new(
+                    direct::DirectChannel::new(&dspec, &plan.horizons)?,
+                )),
             });
             names[c] = name::encode(&ch.name);
         }
@@ -82,16 +104,30 @@ impl Predictor {
         })
     }
 
+    fn reject(&mut self, channel: u16, why: &str) {
+        self.counters.rejected += 1;
+        tracing::warn!(channel, "parameters rejected: {why}");
+    }
+
+    /// Parameters of the paper model.
     pub fn on_params(&mut self, p: &ChannelParams) {
         match self.channels.get_mut(p.channel as usize) {
-            Some(ch) => ch.ring.insert(p.through, params_from_wire(p)),
-            None => {
-                self.counters.rejected += 1;
-                tracing::warn!(
-                    channel = p.channel,
-                    "parameters for a channel not in the plan"
-                );
+            Some(ChannelPredictor::Paper(ch)) => ch.on_params(p.through, params_from_wire(p)),
+            Some(ChannelPredictor::Direct(_)) => {
+                self.reject(p.channel, "paper parameters for a direct channel")
             }
+            None => self.reject(p.channel, "channel not in the plan"),
+        }
+    }
+
+    /// Parameters of the direct model (copied from the sample into the ring in place).
+    pub fn on_direct_params(&mut self, p: &DirectChannelParams) {
+        match self.channels.get_mut(p.channel as usize) {
+            Some(ChannelPredictor::Direct(ch)) => ch.on_params(p),
+            Some(ChannelPredictor::Paper(_)) => {
+                self.reject(p.channel, "direct parameters for a paper channel")
+            }
+            None => self.reject(p.channel, "channel not in the plan"),
         }
     }
 
@@ -113,9 +149,7 @@ impl Predictor {
         let Some(need) = k.checked_sub(1) else {
             return true;
         };
-        self.channels.iter().all(|ch| {
-            ch.ring.exact(need).is_some() || ch.ring.newest_through().is_some_and(|n| n > need)
-        })
+        self.channels.iter().all(|ch| ch.ready_for(need))
     }
 
     /// The front frame may be predicted now (its parameters are in, or it is late).
@@ -154,55 +188,13 @@ impl Predictor {
         }
         let need = f.seq.checked_sub(1);
         for (c, ch) in self.channels.iter_mut().enumerate() {
-            let (params, mut q, through) = match need {
-                None => (&ch.initial, 0, u64::MAX),
-                Some(n) => match ch.ring.exact(n) {
-                    Some(p) => (p, 0, n),
-                    None => match ch.ring.newest() {
-                        Some(p) => (
-                            p,
-                            quality::STALE_PARAMS,
-                            ch.ring.newest_through().unwrap_or(u64::MAX),
-                        ),
-                        None => (
-                            &ch.initial,
-                            quality::STALE_PARAMS | quality::NO_PARAMS,
-                            u64::MAX,
-                        ),
-                    },
-                },
-            };
-            if q != 0 {
+            let z = f.value(c);
+            let w = &mut out.channels[c];
+            if ch.predict(need, z, w) != 0 {
                 self.counters.stale += 1;
             }
-            let z = f.value(c);
             if !z.is_finite() {
-                q |= quality::INVALID_SAMPLE;
-            }
-            if params.flags & ParamFlags::WARMING_UP != 0 {
-                q |= quality::WARMING_UP;
-            }
-            let sigma_a = params.sigma_a;
-            ch.forecaster.step(z, params, &mut ch.out);
-            let w = &mut out.channels[c];
-            w.z = z;
-            w.sigma_a = sigma_a;
-            w.params_through = through;
-            w.quality = q;
-            for (h, p) in ch.out.iter().enumerate() {
-                w.horizons[h] = HorizonForecast {
-                    horizon_s: p.horizon_s,
-                    angle: p.angle,
-                    rate: p.rate,
-                    accel: p.accel,
-                    sd: p.sd,
-                    lo95: p.lo95,
-                    hi95: p.hi95,
-                    lo50: p.lo50,
-                    hi50: p.hi50,
-                    flags: p.flags,
-                    _reserved: 0,
-                };
+                w.quality |= quality::INVALID_SAMPLE;
             }
         }
         self.counters.predicted += 1;

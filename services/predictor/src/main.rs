@@ -9,12 +9,73 @@ use std::time::{Duration, Instant};
 use swellcast_predictor::Predictor;
 use swellcast_service_kit::{logging, HeartbeatSender, ServiceArgs, ServiceResult};
 use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc};
+use swellcast_wire::plan::ModelChoice;
 use swellcast_wire::topics::{
-    params_topic, ATTITUDE, FRAMES_QOS, OUTPUT_QOS, PARAMS_QOS, PREDICTIONS,
+    direct_params_topic, params_topic, ATTITUDE, DIRECT_PARAMS_QOS, FRAMES_QOS, OUTPUT_QOS,
+    PARAMS_QOS, PREDICTIONS,
 };
 use swellcast_wire::{
-    beat_flags, now_ns, AttitudeFrame, ChannelParams, Flow, Heartbeat, PredictionSet, Role,
+    beat_flags, now_ns, AttitudeFrame, ChannelParams, DirectChannelParams, Flow, Heartbeat,
+    PredictionSet, Role,
 };
+
+/// Every channel's parameter topic, of the plan's model.
+enum ParamInlets {
+    Paper(Vec<Inlet<ChannelParams>>),
+    Direct(Vec<Inlet<DirectChannelParams>>),
+}
+
+impl ParamInlets {
+    fn attach<'w>(
+        &'w self,
+        waitset: &'w WaitSet<Svc>,
+    ) -> Result<Vec<WaitSetGuard<'w, 'w, Svc>>, String> {
+        let r: Result<Vec<_>, iceoryx2::waitset::WaitSetAttachmentError> = match self {
+            ParamInlets::Paper(v) => v.iter().map(|p| waitset.attach_notification(p)).collect(),
+            ParamInlets::Direct(v) => v.iter().map(|p| waitset.attach_notification(p)).collect(),
+        };
+        r.map_err(|e| format!("{e:?}"))
+    }
+
+    /// Moves every waiting estimate into the predictor's rings; true if there was any.
+    fn take_all(&self, core: &mut Predictor, counters: &mut Heartbeat) -> bool {
+        fn each<T: swellcast_wire::ipc::WireMessage>(
+            inlets: &[Inlet<T>],
+            counters: &mut Heartbeat,
+            mut take: impl FnMut(&T),
+        ) -> bool {
+            let mut any = false;
+            for p in inlets {
+                loop {
+                    match p.receive() {
+                        Ok(Some(s)) => {
+                            take(s.payload());
+                            any = true;
+                        }
+                        Ok(None) => break,
+                        Err(e) => {
+                            counters.errors += 1;
+                            tracing::warn!("{e}");
+                            break;
+                        }
+                    }
+                }
+            }
+            any
+        }
+        match self {
+            ParamInlets::Paper(v) => each(v, counters, |p| core.on_params(p)),
+            ParamInlets::Direct(v) => each(v, counters, |p| core.on_direct_params(p)),
+        }
+    }
+
+    fn drain_events(&self) {
+        match self {
+            ParamInlets::Paper(v) => v.iter().for_each(|p| p.drain_events()),
+            ParamInlets::Direct(v) => v.iter().for_each(|p| p.drain_events()),
+        }
+    }
+}
 
 fn main() -> std::process::ExitCode {
     logging::init("predictor");
@@ -44,17 +105,29 @@ fn run() -> ServiceResult {
     let out = Outlet::<PredictionSet>::create(&node, PREDICTIONS, &OUTPUT_QOS, plan.flow)?;
     // parameters before frames: once the ingest sees this process on ATTITUDE, every
     // parameter topic is already subscribed (the start gate relies on it)
-    let params: Vec<Inlet<ChannelParams>> = (0..plan.channels.len())
-        .map(|c| {
-            Inlet::create_connected(
-                &node,
-                &params_topic(c),
-                &PARAMS_QOS,
-                plan.flow,
-                Duration::from_millis(plan.start_gate_ms),
-            )
-        })
-        .collect::<Result<_, _>>()?;
+    let gate = Duration::from_millis(plan.start_gate_ms);
+    let params = match plan.channels.first().map(|c| c.model.kind) {
+        Some(ModelChoice::Paper) | None => ParamInlets::Paper(
+            (0..plan.channels.len())
+                .map(|c| {
+                    Inlet::create_connected(&node, &params_topic(c), &PARAMS_QOS, plan.flow, gate)
+                })
+                .collect::<Result<_, _>>()?,
+        ),
+        Some(ModelChoice::Direct) => ParamInlets::Direct(
+            (0..plan.channels.len())
+                .map(|c| {
+                    Inlet::create_connected(
+                        &node,
+                        &direct_params_topic(c),
+                        &DIRECT_PARAMS_QOS,
+                        plan.flow,
+                        gate,
+                    )
+                })
+                .collect::<Result<_, _>>()?,
+        ),
+    };
     let frames = Inlet::<AttitudeFrame>::create_connected(
         &node,
         ATTITUDE,
@@ -70,11 +143,7 @@ fn run() -> ServiceResult {
     let _frame_guard = waitset
         .attach_notification(&frames)
         .map_err(|e| format!("{e:?}"))?;
-    let _param_guards = params
-        .iter()
-        .map(|p| waitset.attach_notification(p))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| format!("{e:?}"))?;
+    let _param_guards = params.attach(&waitset)?;
     let beat_guard = waitset
         .attach_interval(Duration::from_millis(plan.heartbeat_ms))
         .map_err(|e| format!("{e:?}"))?;
@@ -86,12 +155,7 @@ fn run() -> ServiceResult {
         // make all the progress possible, then sleep until an event or the deadline
         loop {
             let mut progress = false;
-            for p in &params {
-                while let Ok(Some(s)) = p.receive() {
-                    core.on_params(s.payload());
-                    progress = true;
-                }
-            }
+            progress |= params.take_all(&mut core, &mut counters);
             while core.has_room() {
                 match frames.receive() {
                     Ok(Some(s)) => {
@@ -150,9 +214,7 @@ fn run() -> ServiceResult {
             timeout,
         );
         frames.drain_events();
-        for p in &params {
-            p.drain_events();
-        }
+        params.drain_events();
         match r {
             Ok(WaitSetRunResult::AllEventsHandled) => {}
             Ok(other) => {

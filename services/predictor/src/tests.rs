@@ -1,17 +1,25 @@
 use super::*;
-use swellcast_model::Estimator;
-use swellcast_model::ModelSpec;
+use swellcast_model::direct::{AnyChannelModel, DirectEstimator};
+use swellcast_model::{Estimator, Forecaster, ModelSpec, Prediction};
+use swellcast_service_kit::direct::{direct_spec_for, write_direct_params, DirectHeader};
 use swellcast_service_kit::model::params_to_wire;
 use swellcast_wire::ipc::zeroed;
 use swellcast_wire::plan::{
-    ChannelPlan, ModelPlan, PointingPlan, PredictorPlan, SourcePlan, Speed,
+    ChannelPlan, ModelChoice, ModelPlan, PointingPlan, PredictorPlan, SourcePlan, Speed,
 };
 
 fn plan() -> Plan {
+    plan_with(ModelChoice::Paper)
+}
+
+fn plan_with(kind: ModelChoice) -> Plan {
     let ch = |n: &str, circular| ChannelPlan {
         name: n.into(),
         circular,
-        model: ModelPlan::default(),
+        model: ModelPlan {
+            kind,
+            ..ModelPlan::default()
+        },
     };
     Plan {
         prefix: "t_".into(),
@@ -98,9 +106,8 @@ fn equals_offline_composition_bit_for_bit() {
             let params_prev = *offline_est[c].params();
             offline_fc[c].step(f.values[c], &params_prev, &mut offline_out);
             offline_est[c].update(f.values[c]);
-            for h in 0..3 {
+            for (h, o) in offline_out.iter().enumerate() {
                 let w = &set.channels[c].horizons[h];
-                let o = &offline_out[h];
                 assert_eq!(
                     (
                         w.angle.to_bits(),
@@ -174,4 +181,152 @@ fn end_of_stream_passes_through_at_once() {
         p.on_frame(frame(k), Instant::now());
     }
     assert!(!p.has_room(), "bounded queue");
+}
+
+/// The wire message an estimator process would publish for `p` (written in place).
+fn direct_wire(
+    p: &swellcast_model::direct::DirectParams,
+    through: u64,
+    c: u16,
+) -> Box<DirectChannelParams> {
+    let mut slot = Box::<DirectChannelParams>::new_uninit();
+    let h = DirectHeader {
+        through,
+        channel: c,
+        generation: 0,
+        stamps: Default::default(),
+    };
+    // SAFETY: the box is valid for one value and the writer initialises every field.
+    unsafe {
+        write_direct_params(slot.as_mut_ptr(), p, &h);
+        slot.assume_init()
+    }
+}
+
+/// The direct model split across processes (estimator publishes params through k, the
+/// predictor forecasts frame k with those through k − 1) equals `AnyChannelModel::step`
+/// as `swellcast predict` runs it, bit for bit: warm-up, fallback and model phases, a
+/// rejected (NaN) sample, a circular channel, the reliability horizon and the warm flag.
+#[test]
+fn direct_model_equals_any_channel_model_bit_for_bit() {
+    let plan = plan_with(ModelChoice::Direct);
+    let mut p = Predictor::new(&plan, Duration::from_secs(10), 32).expect("plan");
+    let mut est: Vec<DirectEstimator> = plan
+        .channels
+        .iter()
+        .map(|c| {
+            DirectEstimator::new(&direct_spec_for(c, plan.dt, &plan.horizons).expect("spec"))
+                .expect("spec")
+        })
+        .collect();
+    let mut offline: Vec<AnyChannelModel> = plan
+        .channels
+        .iter()
+        .map(|c| {
+            let spec = ModelSpec::for_kind(swellcast_model::ModelKind::Direct, plan.dt, c.circular);
+            AnyChannelModel::new(&spec, &plan.horizons).expect("spec")
+        })
+        .collect();
+    let now = Instant::now();
+    let (mut warm, mut modelled, mut rejected) = (0, 0, 0);
+    for k in 0..1500u64 {
+        let mut f = frame(k);
+        if k == 900 {
+            f.valid &= !1; // channel 0 invalid in this frame
+        }
+        p.on_frame(f, now);
+        assert!(p.front_due(now), "frame {k}");
+        let mut set: PredictionSet = zeroed();
+        assert!(p.predict_front(&mut set));
+        for c in 0..2 {
+            let z = f.value(c);
+            let m = &mut offline[c];
+            m.step(z);
+            let w = &set.channels[c];
+            assert_eq!(w.model, swellcast_wire::model_kind::DIRECT);
+            assert_eq!(
+                w.quality & quality::WARMING_UP == 0,
+                m.is_warm(),
+                "k {k} c {c}"
+            );
+            assert_eq!(Some(w.reliable_s), m.reliable_horizon_s(), "k {k} c {c}");
+            for (h, o) in m.predictions().iter().enumerate() {
+                let x = &w.horizons[h];
+                let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&[
+                        x.horizon_s,
+                        x.angle,
+                        x.rate,
+                        x.accel,
+                        x.sd,
+                        x.lo95,
+                        x.hi95,
+                        x.lo50,
+                        x.hi50
+                    ]),
+                    bits(&[
+                        o.horizon_s,
+                        o.angle,
+                        o.rate,
+                        o.accel,
+                        o.sd,
+                        o.lo95,
+                        o.hi95,
+                        o.lo50,
+                        o.hi50
+                    ]),
+                    "k {k} channel {c} horizon {h}"
+                );
+                assert_eq!(x.flags, o.flags, "k {k} c {c} h {h}");
+            }
+            let flags = w.horizons[0].flags;
+            warm += usize::from(m.is_warm());
+            modelled += usize::from(flags & (ParamFlagsBits::HOLD) == 0);
+            rejected += usize::from(flags & swellcast_model::ParamFlags::REJECTED != 0);
+            // the estimator process publishes its params through k
+            let w = direct_wire(est[c].update(z), k, c as u16);
+            p.on_direct_params(&w);
+        }
+    }
+    assert_eq!(p.counters.stale, 0);
+    assert_eq!(rejected, 1, "the NaN sample");
+    assert!(warm > 1000, "warm-up ends: {warm}");
+    assert!(
+        modelled > 100,
+        "the model itself (not its hold) was compared: {modelled}"
+    );
+}
+
+/// Flags under which the direct forecaster holds the last value.
+struct ParamFlagsBits;
+impl ParamFlagsBits {
+    const HOLD: u32 =
+        swellcast_model::ParamFlags::WARMING_UP | swellcast_model::ParamFlags::FALLBACK;
+}
+
+#[test]
+fn direct_late_channel_is_stale_and_wrong_kind_params_are_rejected() {
+    let plan = plan_with(ModelChoice::Direct);
+    let wait = Duration::from_millis(5);
+    let mut p = Predictor::new(&plan, wait, 32).expect("plan");
+    let spec = direct_spec_for(&plan.channels[0], plan.dt, &plan.horizons).expect("spec");
+    let mut est = DirectEstimator::new(&spec).expect("spec");
+    let t0 = Instant::now();
+    p.on_frame(frame(0), t0);
+    let mut set: PredictionSet = zeroed();
+    assert!(p.predict_front(&mut set));
+    p.on_direct_params(&direct_wire(est.update(frame(0).values[0]), 0, 0));
+    p.on_frame(frame(1), t0);
+    assert!(!p.front_due(t0), "channel 1 is missing: wait");
+    assert!(p.front_due(t0 + wait));
+    let mut set: PredictionSet = zeroed();
+    assert!(p.predict_front(&mut set));
+    assert_eq!(set.channels[0].quality & quality::STALE_PARAMS, 0);
+    assert_ne!(set.channels[1].quality & quality::NO_PARAMS, 0);
+    // paper parameters on a direct pipeline, and an unknown channel: counted, not used
+    let paper: ChannelParams = zeroed();
+    p.on_params(&paper);
+    p.on_direct_params(&direct_wire(est.params(), 1, 7));
+    assert_eq!(p.counters.rejected, 2);
 }

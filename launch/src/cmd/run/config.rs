@@ -6,7 +6,7 @@ use crate::error::CliError;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use swellcast_wire::plan::{
-    ChannelPlan, ModelPlan, PointingPlan, PredictorPlan, SourcePlan, Speed,
+    ChannelPlan, ModelChoice, ModelPlan, PointingPlan, PredictorPlan, SourcePlan, Speed,
 };
 use swellcast_wire::{Flow, Plan};
 
@@ -234,15 +234,47 @@ pub fn resolve(cfg: &RunConfig, base: &Path, prefix: &str) -> Result<Plan, CliEr
     };
     plan.validate()
         .map_err(|e| CliError::input(format!("config: {e}")))?;
-    for ch in &plan.channels {
-        swellcast_service_kit::model::spec_for(ch, plan.dt)
-            .map_err(|e| CliError::input(format!("model of `{}`: {e}", ch.name)))?;
-    }
     for &h in &plan.horizons {
         swellcast_model::horizon_steps(h, plan.dt)
             .map_err(|e| CliError::input(format!("horizons: {e}")))?;
     }
+    check_model(&cfg.model)?;
+    for ch in &plan.channels {
+        let bad =
+            |e: &dyn std::fmt::Display| CliError::input(format!("model of `{}`: {e}", ch.name));
+        // the tolerance (all models) and, for the direct model, the horizons it can reach
+        let dspec = swellcast_service_kit::direct::direct_spec_for(ch, plan.dt, &plan.horizons)
+            .map_err(|e| bad(&e))?;
+        match ch.model.kind {
+            ModelChoice::Paper => {
+                swellcast_service_kit::model::spec_for(ch, plan.dt).map_err(|e| bad(&e))?;
+            }
+            ModelChoice::Direct => {
+                swellcast_model::direct::DirectForecaster::new(&dspec, &plan.horizons)
+                    .map_err(|e| CliError::input(format!("horizons: {e}")))?;
+            }
+        }
+    }
     Ok(plan)
+}
+
+/// The paper model's options make no sense for the direct model: rejected as
+/// `swellcast predict` rejects `--diff` with `--model direct`.
+fn check_model(m: &ModelPlan) -> Result<(), CliError> {
+    if m.kind == ModelChoice::Direct {
+        let paper_only = [
+            ("diff", m.diff.is_some()),
+            ("ar_order", m.ar_order.is_some()),
+            ("ma_order", m.ma_order.is_some()),
+            ("forgetting", m.forgetting.is_some()),
+        ];
+        if let Some((key, _)) = paper_only.iter().find(|(_, given)| *given) {
+            return Err(CliError::input(format!(
+                "model.{key}: applies to kind = \"paper\" only (the direct model, the default, has no such parameter)"
+            )));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -258,6 +290,34 @@ mod tests {
         assert_eq!(plan.horizons.first(), Some(&0.1));
         assert_eq!(plan.horizons.last(), Some(&1.0));
         assert!(matches!(plan.source, SourcePlan::Simulator { .. }));
+        assert!(plan
+            .channels
+            .iter()
+            .all(|c| c.model.kind == ModelChoice::Direct));
+    }
+
+    #[test]
+    fn model_kind_and_its_options() {
+        let sim = "[source]\nkind = \"simulator\"\n";
+        let plan = |extra: &str| {
+            let cfg = RunConfig::parse(&format!("{sim}[model]\n{extra}"), "x.toml")?;
+            resolve(&cfg, Path::new("."), "t_")
+        };
+        let p = plan("kind = \"paper\"\nar_order = 7\n").expect("paper with options");
+        assert_eq!(p.channels[0].model.kind, ModelChoice::Paper);
+        assert_eq!(p.channels[0].model.ar_order, Some(7));
+        let p = plan("tolerance_deg = 0.2\n").expect("direct with a tolerance");
+        assert_eq!(p.channels[0].model.tolerance_deg, Some(0.2));
+        for bad in [
+            "ar_order = 7\n",         // paper-only option on the default model
+            "kind = \"arima\"\n",     // unknown model
+            "tolerance_deg = -1.0\n", // not positive
+        ] {
+            let e = plan(bad).expect_err(bad);
+            assert_eq!(e.exit_code(), 2, "{bad}");
+        }
+        let e = plan("ar_order = 7\n").expect_err("paper-only");
+        assert!(e.to_string().contains("model.ar_order"), "{e}");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! and predictions (the live status line).
 
 use serde::Serialize;
-use swellcast_wire::{Heartbeat, PredictionSet, Role};
+use swellcast_wire::{model_kind, quality, Heartbeat, PredictionSet, Role};
 
 /// One status line's figures.
 #[derive(Debug, Default, Serialize)]
@@ -23,11 +23,23 @@ pub struct Status {
 #[derive(Debug, Default, Serialize, Clone)]
 pub struct ChannelStatus {
     pub name: String,
+    /// `direct` or `paper`.
+    pub model: &'static str,
     pub angle: f64,
     /// The prediction at the horizon nearest 0.5 s.
     pub horizon_s: f64,
     pub predicted: f64,
+    /// That prediction's sd (√V(l) for the paper model, the out-of-sample error sd for
+    /// the direct model): its 95 % limits are ± 1.96·sd.
+    pub sd: f64,
+    /// Paper: σ_a (eq. 10). Direct: its one-step out-of-sample error sd, the counterpart
+    /// of the innovation sd (`ChannelForecast::sigma_a`); null before an estimate.
     pub sigma_a: f64,
+    /// Reliability horizon, s (issue 5): the longest horizon whose 95 % half-width stays
+    /// within the configured tolerance (`[model] tolerance_deg`).
+    pub reliable_s: f64,
+    /// Still warming up (no rows in `swellcast record` yet).
+    pub warming_up: bool,
 }
 
 #[derive(Default)]
@@ -89,10 +101,18 @@ impl Monitor {
                 });
                 s.channels.push(ChannelStatus {
                     name: p.name(c).to_string(),
+                    model: match ch.model {
+                        model_kind::DIRECT => "direct",
+                        model_kind::PAPER => "paper",
+                        _ => "?",
+                    },
                     angle: ch.z,
                     horizon_s: best.map(|h| h.horizon_s).unwrap_or(f64::NAN),
                     predicted: best.map(|h| h.angle).unwrap_or(f64::NAN),
+                    sd: best.map(|h| h.sd).unwrap_or(f64::NAN),
                     sigma_a: ch.sigma_a,
+                    reliable_s: ch.reliable_s,
+                    warming_up: ch.quality & quality::WARMING_UP != 0,
                 });
             }
         }
@@ -115,8 +135,15 @@ impl Status {
         let mut out = format!("{:6.1}s {:5.1} fr/s", self.uptime_s, self.frames_per_s);
         for c in &self.channels {
             out.push_str(&format!(
-                " | {} {:.3}→{:.3}@{}s σa {:.2e}",
-                c.name, c.angle, c.predicted, c.horizon_s, c.sigma_a
+                " | {} {:.3}→{:.3}±{:.3}@{}s σa {:.2e} rel {:.2}s{}",
+                c.name,
+                c.angle,
+                c.predicted,
+                1.96 * c.sd,
+                c.horizon_s,
+                c.sigma_a,
+                c.reliable_s,
+                if c.warming_up { " (warming up)" } else { "" }
             ));
         }
         out.push_str(&format!(

@@ -1,0 +1,95 @@
+//! One channel's direct-model estimator (issue 5): the multi-horizon RLS regressions of
+//! `swellcast_model::direct::DirectEstimator`, the very code `DirectChannel` runs inside
+//! `swellcast predict`, so the pipeline's parameters are bit-identical to offline.
+
+use swellcast_model::direct::{DirectEstimator, DirectParams, DirectSpec, DirectSpecError};
+use swellcast_service_kit::direct::DirectHeader;
+use swellcast_wire::AttitudeFrame;
+
+pub struct DirectChannelEstimator {
+    estimator: DirectEstimator,
+    channel: u16,
+    generation: u32,
+    frames: u64,
+}
+
+impl DirectChannelEstimator {
+    pub fn new(
+        spec: &DirectSpec,
+        channel: usize,
+        generation: u32,
+    ) -> Result<Self, DirectSpecError> {
+        Ok(Self {
+            estimator: DirectEstimator::new(spec)?,
+            channel: channel as u16,
+            generation,
+            frames: 0,
+        })
+    }
+
+    /// Updates with frame `f` and returns the parameters through `f.seq` with their wire
+    /// header; `None` for end-of-stream. An invalid sample (NaN) goes to the model, which
+    /// rejects it and keeps its state, exactly as offline.
+    pub fn on_frame(&mut self, f: &AttitudeFrame) -> Option<(&DirectParams, DirectHeader)> {
+        if f.is_end_of_stream() {
+            return None;
+        }
+        let p = self.estimator.update(f.value(self.channel as usize));
+        self.frames += 1;
+        Some((
+            p,
+            DirectHeader {
+                through: f.seq,
+                channel: self.channel,
+                generation: self.generation,
+                stamps: f.stamps,
+            },
+        ))
+    }
+
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    pub fn rejected(&self) -> u64 {
+        self.estimator.counters().rejected
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swellcast_service_kit::direct::same_direct_params;
+    use swellcast_wire::ipc::zeroed;
+
+    fn frame(seq: u64, v: f64) -> AttitudeFrame {
+        let mut f: AttitudeFrame = zeroed();
+        f.seq = seq;
+        f.channel_count = 1;
+        f.values[0] = v;
+        f.valid = u32::from(v.is_finite());
+        f
+    }
+
+    #[test]
+    fn publishes_what_the_model_estimates_with_stream_indices() {
+        let spec = DirectSpec::default_for(0.05, false, 1.0);
+        let mut est = DirectChannelEstimator::new(&spec, 0, 1).expect("spec");
+        let mut reference = DirectEstimator::new(&spec).expect("spec");
+        for k in 0..1400u64 {
+            let z = if k == 700 {
+                f64::NAN
+            } else {
+                (k as f64 * 0.05 * std::f64::consts::TAU / 8.0).sin() * 2.0
+            };
+            let (p, h) = est.on_frame(&frame(500 + k, z)).expect("not end of stream");
+            assert_eq!((h.through, h.generation), (500 + k, 1));
+            assert!(same_direct_params(p, reference.update(z)), "k {k}");
+        }
+        assert_eq!(est.rejected(), 1);
+        let mut eos = frame(2000, 0.0);
+        eos.status = swellcast_wire::frame_status::END_OF_STREAM;
+        assert!(est.on_frame(&eos).is_none());
+        assert_eq!(est.frames(), 1400);
+    }
+}
