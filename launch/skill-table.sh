@@ -27,7 +27,7 @@ trap 'rm -f "$tmp"' EXIT
   echo "\`swellcast skill --sea SEA --duration $duration --skip $skip --seed $seed --horizon 0.25,0.5,1.0 --markdown\`"
   echo "for the presets and the seas in launch/skill-seas/. Ratios are RMSE / Wiener limit of"
   echo "angle, rate and acceleration against the noise-free truth (for a heading the limit is"
-  echo "that of its wave-induced part alone, a lower bound); cov95/cov50 the share of true"
+  echo "the best linear predictor from its noisy increments, drift included); cov95/cov50 the share of true"
   echo "angles inside the 95 %/50 % limits; *missed targets* lists the issue-5 targets the"
   echo "direct model misses on that row (ratios at h ≥ 0.5 s; coverage at every h)."
   echo "See docs/skill.md for the method."
