@@ -366,7 +366,39 @@ impl<T: WireMessage> Inlet<T> {
         })
     }
 
-    /// Consumes pending wake-ups (a WaitSet spins if they are left).
+    /// Takes every waiting sample, passing each to `take`, and leaves the listener able
+    /// to wake this process for the next one. Returns how many were taken.
+    ///
+    /// Why not "drain the events once, then receive until empty": iceoryx2 0.10's
+    /// listener drain (state NOTIFIED → IDLE, then empty the socket, then the bits) can
+    /// swallow the datagram of a notifier that marks the state NOTIFIED again in
+    /// between. The listener is then NOTIFIED with an empty socket: every later `notify`
+    /// is coalesced (no datagram), the WaitSet never sees the fd readable, and a
+    /// subscriber that only drains on its own fd's readiness sleeps forever while its
+    /// buffer fills — a lossless publisher then blocks `STALL_LIMIT` per sample (the
+    /// ~2 s-per-sample stall of issue 4). Draining again after every non-empty pass
+    /// resets that state: a notification racing with a drain belongs to a sample sent
+    /// before it, which the following pass receives, so the loop only ends on a drain
+    /// that no notifier overlapped.
+    pub fn take_all(&self, mut take: impl FnMut(&T)) -> Result<usize, WireError> {
+        let mut total = 0;
+        loop {
+            self.drain_events();
+            let mut n = 0;
+            while let Some(s) = self.receive()? {
+                take(s.payload());
+                n += 1;
+            }
+            if n == 0 {
+                return Ok(total);
+            }
+            total += n;
+        }
+    }
+
+    /// Consumes pending wake-ups (a WaitSet spins if they are left). Callers that
+    /// receive afterwards must follow [`Inlet::take_all`]'s rule: drain again after a
+    /// pass that received anything.
     pub fn drain_events(&self) {
         if let Err(e) = self.listener.try_wait(|_| {}) {
             tracing::warn!(topic = %self.topic, "listener: {e:?}");

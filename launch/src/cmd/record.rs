@@ -69,25 +69,27 @@ pub fn run(args: Args) -> CliResult {
             Ok(_) => break,
             Err(e) => return Err(CliError::runtime(format!("event loop: {e:?}"))),
         }
-        inlet.drain_events();
-        while let Some(s) = inlet
-            .receive()
-            .map_err(|e| CliError::runtime(e.to_string()))?
-        {
-            let p: &PredictionSet = s.payload();
-            if p.is_end_of_stream() {
-                if args.until_end {
-                    done = true;
-                    break;
+        // on every wake-up, the tick included; `take_all` re-drains (lost wake-ups)
+        let mut failed = None;
+        inlet
+            .take_all(|p: &PredictionSet| {
+                if done || failed.is_some() {
+                    return; // after the end: the rest is not ours
                 }
-                continue;
-            }
-            write_set(p, &mut out).map_err(write_err)?;
-            frames += 1;
-            if args.frames.is_some_and(|n| frames >= n) {
-                done = true;
-                break;
-            }
+                if p.is_end_of_stream() {
+                    done = args.until_end;
+                    return;
+                }
+                if let Err(e) = write_set(p, &mut out) {
+                    failed = Some(e);
+                    return;
+                }
+                frames += 1;
+                done = args.frames.is_some_and(|n| frames >= n);
+            })
+            .map_err(|e| CliError::runtime(e.to_string()))?;
+        if let Some(e) = failed {
+            return Err(write_err(e));
         }
     }
     out.finish().map_err(write_err)?;

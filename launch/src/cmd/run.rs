@@ -148,16 +148,16 @@ fn supervise(
             outcome = Err(CliError::runtime(format!("launcher event loop: {e:?}")));
             break;
         }
-        beats.drain_events();
-        preds.drain_events();
-        while let Ok(Some(h)) = beats.receive() {
+        // every wake-up, the tick included; `take_all` re-drains (lost wake-ups)
+        let taken = beats.take_all(|h| {
             if let Some(role) = Role::from_wire(h.role) {
                 sup.beat(role, h.instance, h.pid);
             }
-            mon.on_heartbeat(&h);
-        }
-        while let Ok(Some(p)) = preds.receive() {
-            mon.on_prediction(&p);
+            mon.on_heartbeat(h);
+        });
+        let taken = taken.and_then(|_| preds.take_all(|p| mon.on_prediction(p)));
+        if let Err(e) = taken {
+            tracing::warn!("launcher: {e}");
         }
         if stop.load(Ordering::SeqCst) {
             break;

@@ -124,7 +124,7 @@ fn serve<E: Publishing>(plan: &Plan, c: usize, generation: u32, mut est: E) -> S
     let waitset = WaitSetBuilder::new()
         .create::<Svc>()
         .map_err(|e| format!("{e:?}"))?;
-    let frame_guard = waitset
+    let _frame_guard = waitset
         .attach_notification(&frames)
         .map_err(|e| format!("{e:?}"))?;
     let beat_guard = waitset
@@ -133,37 +133,29 @@ fn serve<E: Publishing>(plan: &Plan, c: usize, generation: u32, mut est: E) -> S
     let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
     counters.last_seq = u64::MAX;
 
+    // Frames are taken on every wake-up, the heartbeat tick included, with
+    // `Inlet::take_all`'s re-drain: a lost wake-up (see there) costs at most one tick.
     let result = waitset.wait_and_process(|id| {
-        if id.has_event_from(&frame_guard) {
-            frames.drain_events();
-            loop {
-                let sample = match frames.receive() {
-                    Ok(Some(s)) => s,
-                    Ok(None) => break,
-                    Err(e) => {
-                        counters.errors += 1;
-                        tracing::warn!("{e}");
-                        break;
-                    }
-                };
-                let f = *sample.payload();
-                drop(sample);
-                counters.received += 1;
-                if f.is_end_of_stream() {
-                    counters.flags |= beat_flags::END_OF_STREAM;
-                    continue;
-                }
-                match est.publish(&f, &out) {
-                    Ok(()) => counters.published += 1,
-                    Err(e) => {
-                        counters.errors += 1;
-                        tracing::warn!("{e}");
-                    }
-                }
-                counters.last_seq = f.seq;
+        let taken = frames.take_all(|f| {
+            counters.received += 1;
+            if f.is_end_of_stream() {
+                counters.flags |= beat_flags::END_OF_STREAM;
+                return;
             }
-            counters.rejected = est.rejected();
+            match est.publish(f, &out) {
+                Ok(()) => counters.published += 1,
+                Err(e) => {
+                    counters.errors += 1;
+                    tracing::warn!("{e}");
+                }
+            }
+            counters.last_seq = f.seq;
+        });
+        if let Err(e) = taken {
+            counters.errors += 1;
+            tracing::warn!("{e}");
         }
+        counters.rejected = est.rejected();
         if id.has_event_from(&beat_guard) {
             beat.send(&counters);
         }

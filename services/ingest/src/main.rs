@@ -116,7 +116,7 @@ fn run() -> ServiceResult {
             let waitset = WaitSetBuilder::new()
                 .create::<Svc>()
                 .map_err(|e| format!("{e:?}"))?;
-            let raw_guard = waitset
+            let _raw_guard = waitset
                 .attach_notification(&raw)
                 .map_err(|e| format!("{e:?}"))?;
             let beat_guard = waitset
@@ -124,10 +124,8 @@ fn run() -> ServiceResult {
                 .map_err(|e| format!("{e:?}"))?;
             tracing::info!("forwarding the simulator");
             let r = waitset.wait_and_process(|id| {
-                if id.has_event_from(&raw_guard) {
-                    raw.drain_events();
-                    forward(&raw, &out, &mut validator, &mut counters);
-                }
+                // on every wake-up, the tick included (lost wake-ups: Inlet::take_all)
+                forward(&raw, &out, &mut validator, &mut counters);
                 if id.has_event_from(&beat_guard) {
                     beat.send(&counters);
                 }
@@ -148,18 +146,7 @@ fn forward(
     v: &mut Validator,
     c: &mut Heartbeat,
 ) {
-    loop {
-        let sample = match raw.receive() {
-            Ok(Some(s)) => s,
-            Ok(None) => return,
-            Err(e) => {
-                c.errors += 1;
-                tracing::warn!("{e}");
-                return;
-            }
-        };
-        let r = *sample.payload();
-        drop(sample);
+    let taken = raw.take_all(|r| {
         c.received += 1;
         let n = (r.channel_count as usize).min(swellcast_wire::MAX_CHANNELS);
         let result = if r.is_end_of_stream() {
@@ -187,5 +174,9 @@ fn forward(
         c.rejected = v.rejected;
         c.errors = c.errors.max(v.gaps);
         c.last_seq = v.published().saturating_sub(1);
+    });
+    if let Err(e) = taken {
+        c.errors += 1;
+        tracing::warn!("{e}");
     }
 }

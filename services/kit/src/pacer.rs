@@ -22,7 +22,8 @@ pub enum Tick {
     Ended,
 }
 
-/// Frames between termination checks at maximum speed (each check is a syscall).
+/// Frames between termination checks at maximum speed (each check is a syscall; the
+/// heartbeat clock is read every frame).
 const MAX_SPEED_CHECK_EVERY: u32 = 64;
 
 /// Runs `produce` at the pace of `speed` (period `dt / factor`) and `beat` every
@@ -73,14 +74,16 @@ pub fn run(
                 }
                 ended = produce() == Tick::Ended;
                 n += 1;
-                if n.is_multiple_of(MAX_SPEED_CHECK_EVERY) || ended {
-                    if swellcast_wire::ipc::termination_requested(node) {
-                        break;
-                    }
-                    if last_beat.elapsed() >= heartbeat {
-                        last_beat = Instant::now();
-                        beat();
-                    }
+                if (n.is_multiple_of(MAX_SPEED_CHECK_EVERY) || ended)
+                    && swellcast_wire::ipc::termination_requested(node)
+                {
+                    break;
+                }
+                // every frame (a vDSO clock read): under back-pressure one frame may take
+                // up to STALL_LIMIT, and 64 of them must not silence the heartbeat
+                if last_beat.elapsed() >= heartbeat {
+                    last_beat = Instant::now();
+                    beat();
                 }
             }
         }

@@ -44,7 +44,7 @@ fn run() -> ServiceResult {
     let waitset = WaitSetBuilder::new()
         .create::<Svc>()
         .map_err(|e| format!("{e:?}"))?;
-    let in_guard = waitset
+    let _in_guard = waitset
         .attach_notification(&input)
         .map_err(|e| format!("{e:?}"))?;
     let beat_guard = waitset
@@ -55,30 +55,32 @@ fn run() -> ServiceResult {
     counters.last_seq = u64::MAX;
     tracing::info!(?roles, az, el, "pointing ready");
 
+    // predictions are taken on every wake-up (heartbeat tick included), with
+    // `Inlet::take_all`'s re-drain against lost wake-ups
     let r = waitset.wait_and_process(|id| {
-        if id.has_event_from(&in_guard) {
-            input.drain_events();
-            while let Ok(Some(s)) = input.receive() {
-                counters.received += 1;
-                let p = s.payload();
-                if p.is_end_of_stream() {
-                    counters.flags |= beat_flags::END_OF_STREAM;
-                    continue;
-                }
-                latency.record(p.stamps.source_ns, now_ns());
-                let seq = p.seq;
-                match out.publish(|sol| {
-                    solve(p, &roles, az, el, sol);
-                    sol.stamps.pointed_ns = now_ns();
-                }) {
-                    Ok(()) => counters.published += 1,
-                    Err(e) => {
-                        counters.errors += 1;
-                        tracing::warn!("{e}");
-                    }
-                }
-                counters.last_seq = seq;
+        let taken = input.take_all(|p| {
+            counters.received += 1;
+            if p.is_end_of_stream() {
+                counters.flags |= beat_flags::END_OF_STREAM;
+                return;
             }
+            latency.record(p.stamps.source_ns, now_ns());
+            let seq = p.seq;
+            match out.publish(|sol| {
+                solve(p, &roles, az, el, sol);
+                sol.stamps.pointed_ns = now_ns();
+            }) {
+                Ok(()) => counters.published += 1,
+                Err(e) => {
+                    counters.errors += 1;
+                    tracing::warn!("{e}");
+                }
+            }
+            counters.last_seq = seq;
+        });
+        if let Err(e) = taken {
+            counters.errors += 1;
+            tracing::warn!("{e}");
         }
         if id.has_event_from(&beat_guard) {
             counters.latency_p50_ns = latency.p50();

@@ -152,8 +152,13 @@ fn run() -> ServiceResult {
     tracing::info!(channels = plan.channels.len(), horizons = ?plan.horizons, wait_ms, "predictor ready");
 
     loop {
-        // make all the progress possible, then sleep until an event or the deadline
+        // make all the progress possible, then sleep until an event or the deadline;
+        // every pass starts with a drain, and the loop ends only on a pass without
+        // progress, so a notification that raced a drain is never left behind
+        // (iceoryx2 0.10's lost wake-up, see `Inlet::take_all`)
         loop {
+            frames.drain_events();
+            params.drain_events();
             let mut progress = false;
             progress |= params.take_all(&mut core, &mut counters);
             while core.has_room() {
@@ -213,8 +218,6 @@ fn run() -> ServiceResult {
             },
             timeout,
         );
-        frames.drain_events();
-        params.drain_events();
         match r {
             Ok(WaitSetRunResult::AllEventsHandled) => {}
             Ok(other) => {
