@@ -127,8 +127,9 @@ fn supervise(
         .attach_notification(&preds)
         .map_err(|e| CliError::runtime(format!("{e:?}")))?;
     // the tick bounds how late a signal, an exit or a missed heartbeat is noticed
+    // (250 ms: well inside the restart backoff and the heartbeat timeout)
     let _tick = waitset
-        .attach_interval(Duration::from_millis(100))
+        .attach_interval(Duration::from_millis(250))
         .map_err(|e| CliError::runtime(format!("{e:?}")))?;
     eprintln!(
         "swellcast run: prefix {} ({} channels, flow {:?}); Ctrl-C stops",

@@ -11,6 +11,9 @@ use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc};
 use swellcast_wire::topics::{OUTPUT_QOS, POINTING, PREDICTIONS};
 use swellcast_wire::{beat_flags, now_ns, Heartbeat, PointingSolution, PredictionSet, Role};
 
+/// The start-up transient the steady-state latency leaves out.
+const STARTUP: Duration = Duration::from_secs(5);
+
 fn main() -> std::process::ExitCode {
     logging::init("pointing");
     match run() {
@@ -50,7 +53,12 @@ fn run() -> ServiceResult {
     let beat_guard = waitset
         .attach_interval(Duration::from_millis(plan.heartbeat_ms))
         .map_err(|e| format!("{e:?}"))?;
+    // two histograms: everything, and the steady state after the start-up transient
+    // (first STARTUP_S of the stream: page faults, lazy connections, caches), which the
+    // heartbeat reports
+    let mut latency_all = Latency::new();
     let mut latency = Latency::new();
+    let mut first_sample: Option<std::time::Instant> = None;
     let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
     counters.last_seq = u64::MAX;
     tracing::info!(?roles, az, el, "pointing ready");
@@ -64,7 +72,12 @@ fn run() -> ServiceResult {
                 counters.flags |= beat_flags::END_OF_STREAM;
                 return;
             }
-            latency.record(p.stamps.source_ns, now_ns());
+            let now = now_ns();
+            latency_all.record(p.stamps.source_ns, now);
+            let first = *first_sample.get_or_insert_with(std::time::Instant::now);
+            if first.elapsed() >= STARTUP {
+                latency.record(p.stamps.source_ns, now);
+            }
             let seq = p.seq;
             match out.publish(|sol| {
                 solve(p, &roles, az, el, sol);
@@ -98,11 +111,18 @@ fn run() -> ServiceResult {
     counters.flags |= beat_flags::STOPPING;
     beat.send(&counters);
     tracing::info!(
+        samples = latency_all.count(),
+        p50_us = latency_all.p50() as f64 / 1e3,
+        p99_us = latency_all.p99() as f64 / 1e3,
+        max_us = latency_all.max() as f64 / 1e3,
+        "end-to-end latency (source → pointing), all samples"
+    );
+    tracing::info!(
         samples = latency.count(),
         p50_us = latency.p50() as f64 / 1e3,
         p99_us = latency.p99() as f64 / 1e3,
         max_us = latency.max() as f64 / 1e3,
-        "end-to-end latency (source → pointing)"
+        "end-to-end latency (source → pointing), after the first {STARTUP:?}"
     );
     r.map_err(|e| format!("event loop: {e:?}"))?;
     Ok(())

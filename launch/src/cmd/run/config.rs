@@ -99,7 +99,7 @@ pub struct SupervisorConfig {
 impl Default for SupervisorConfig {
     fn default() -> Self {
         Self {
-            heartbeat_ms: 500,
+            heartbeat_ms: 1000,
             heartbeat_timeout_ms: 3000,
             restart_backoff_ms: 200,
             restart_backoff_max_ms: 5000,
