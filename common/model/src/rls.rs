@@ -350,6 +350,9 @@ mod tests {
     use super::*;
 
     /// Batch OLS of the AR(M) on `w` (normal equations, Gaussian elimination).
+    // Textbook Gaussian elimination on the augmented normal equations: row indices read
+    // clearer than iterator chains that borrow two rows at once.
+    #[allow(clippy::needless_range_loop)]
     fn ols(w: &[f64], m: usize) -> Vec<f64> {
         let mut a = vec![vec![0.0; m + 1]; m];
         for k in m..w.len() {

@@ -37,7 +37,7 @@ static GLOBAL: Counting = Counting;
 fn signal(k: usize) -> f64 {
     let t = k as f64 * 0.05;
     let z = 5.0 * (t * 1.1).sin() + 0.3 * (t * 3.7).cos();
-    if k % 997 == 0 {
+    if k.is_multiple_of(997) {
         f64::NAN // a rejected sample is a per-sample path too
     } else {
         z + (((k * 7919) % 101) as f64 - 50.0) * 1e-4
