@@ -6,47 +6,14 @@
 //! Sign conventions: the paper's θ(B) = 1 − Σθ_j Bʲ, statsmodels' MA is 1 + Σ ma_j Bʲ, so
 //! the generator passed ma_j = −θ_j; the fixtures store the paper's θ.
 
-use serde_json::Value;
-use std::path::PathBuf;
+mod support;
+
+use support::{floats, load_json, read_series};
 use swellcast_model::order::fit_ar;
 use swellcast_model::{
     forecast_variance, psi_weights, ArRls, Estimator, Forecaster, ModelParams, ModelSpec,
     Prediction,
 };
-
-fn fixture_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-}
-
-fn load_json(name: &str) -> Value {
-    let path = fixture_path(name);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path:?}: {e}"))
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
-fn read_series(name: &str) -> Vec<f64> {
-    let text = std::fs::read_to_string(fixture_path(name)).expect("fixture csv");
-    text.lines()
-        .skip(1)
-        .map(|line| {
-            line.split(',')
-                .nth(1)
-                .expect("2 fields")
-                .parse()
-                .expect("number")
-        })
-        .collect()
-}
 
 /// ‖got − want‖∞ / ‖want‖∞: coefficient vectors mix large and near-zero entries, so the
 /// error is relative to the vector's size, not to each (possibly tiny) entry.

@@ -6,44 +6,11 @@
 //! `ar_select_order` uses) and `AutoReg(W, M, trend='n')` (each fit's own sample), and
 //! recorded `ar_select_order`'s AIC and BIC choices and the argmin of the FPE.
 
+mod support;
+
 use serde_json::Value;
-use std::path::PathBuf;
+use support::{floats, load_json, read_series};
 use swellcast_model::order::{difference, fit_ar, select_order, ArFit, Criterion};
-
-fn fixture_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-}
-
-fn load_json(name: &str) -> Value {
-    let path = fixture_path(name);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path:?}: {e}"))
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
-/// The angle column of a `t,<channel>` fixture CSV, exactly as written by Python's repr.
-fn read_series(name: &str) -> Vec<f64> {
-    let text = std::fs::read_to_string(fixture_path(name)).expect("fixture csv");
-    text.lines()
-        .skip(1)
-        .map(|line| {
-            line.split(',')
-                .nth(1)
-                .expect("2 fields")
-                .parse()
-                .expect("number")
-        })
-        .collect()
-}
 
 fn assert_rel(label: &str, got: f64, want: f64, tol: f64) {
     let err = (got - want).abs() / want.abs().max(1e-300);
