@@ -7,6 +7,10 @@
 #
 #   launch/measure-latency.sh [DURATION_S=60] [SETTLE_S=35] [CONFIG.toml]
 #
+# It also prints the services' exit logs: the pointing service's per-hop breakdown
+# (source -> ingest -> predictor -> pointing, from the Stamps chain) and the predictor's
+# split of its hop at the frame's arrival (wake / queued), to pin a tail on its hop.
+#
 # CONFIG defaults to the embedded simulator config (moderate sea, 6 channels, 20 Hz,
 # direct model); e.g. launch/config/simulator-paper.toml gives the paper-model baseline.
 #
@@ -24,7 +28,8 @@ OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 TOTAL=$((SETTLE + DURATION + 2))
 echo "load at start: $(cat /proc/loadavg)"
-SWELLCAST_BIN_DIR=$BIN "$BIN/swellcast" run --json --duration "$TOTAL" "${CONFIG[@]}" >"$OUT/run.jsonl" 2>"$OUT/run.log" &
+# info from the pointing service only: its exit log has the per-hop breakdown
+RUST_LOG=${RUST_LOG:-warn,swellcast_pointing=info,swellcast_predictor=info} SWELLCAST_BIN_DIR=$BIN "$BIN/swellcast" run --json --duration "$TOTAL" "${CONFIG[@]}" >"$OUT/run.jsonl" 2>"$OUT/run.log" &
 RUN=$!
 tick=$(getconf CLK_TCK)
 cpu() { # total utime+stime (ticks) of the services of this run (children of RUN)
@@ -41,6 +46,9 @@ sleep "$DURATION"
 c1=$(cpu); n1=$(pgrep -P "$RUN" | wc -l)
 wait "$RUN" || true
 echo "load at end:   $(cat /proc/loadavg)"
+# the pointing service's exit log: per-hop breakdown (source -> ingest -> predictor ->
+# pointing) and the end-to-end figures, so a tail can be pinned on its hop
+grep -a -E "hop latency|end-to-end latency|frame timing|stale" "$OUT/run.log" | sed 's/^/  /' || true
 python3 - "$OUT/run.jsonl" "$c0" "$c1" "$tick" "$DURATION" "$n0" "$n1" <<'PY'
 import json, sys
 path, c0, c1, tick, dur, n0, n1 = sys.argv[1:]
@@ -54,6 +62,7 @@ print(f"frames: {s.get('frames')} in {s.get('wall_s', 0):.1f} s")
 print(f"end-to-end latency (after the first 5 s): p50 {s.get('latency_p50_us', 0):.0f} us, "
       f"p99 {s.get('latency_p99_us', 0):.0f} us, max {s.get('latency_max_us', 0):.0f} us "
       f"({s.get('latency_samples')} samples)")
+print(f"stale channel forecasts: {s.get('stale', status[-1].get('stale') if status else None)}")
 print(f"services CPU over {dur} s: {cpu_s:.2f} s = {100 * cpu_s / float(dur):.2f} % of one core")
 if status:
     ch = status[-1].get("channels", [])

@@ -4,6 +4,7 @@
 
 mod config;
 mod monitor;
+mod priority;
 mod supervisor;
 
 use crate::error::{CliError, CliResult};

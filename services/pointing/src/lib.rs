@@ -2,6 +2,7 @@
 //! frame at each horizon, and the end-to-end latency of the pipeline.
 
 pub mod geometry;
+pub mod hops;
 pub mod latency;
 
 use geometry::{deck_direction_with_rates, Attitude};

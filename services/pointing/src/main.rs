@@ -4,6 +4,7 @@
 use clap::Parser;
 use iceoryx2::prelude::*;
 use std::time::Duration;
+use swellcast_pointing::hops::Hops;
 use swellcast_pointing::latency::Latency;
 use swellcast_pointing::{solve, Roles};
 use swellcast_service_kit::{logging, HeartbeatSender, ServiceArgs, ServiceResult};
@@ -58,6 +59,7 @@ fn run() -> ServiceResult {
     // heartbeat reports
     let mut latency_all = Latency::new();
     let mut latency = Latency::new();
+    let mut hops = Hops::new();
     let mut first_sample: Option<std::time::Instant> = None;
     let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
     counters.last_seq = u64::MAX;
@@ -77,6 +79,7 @@ fn run() -> ServiceResult {
             let first = *first_sample.get_or_insert_with(std::time::Instant::now);
             if first.elapsed() >= STARTUP {
                 latency.record(p.stamps.source_ns, now);
+                hops.record(&p.stamps, now);
             }
             let seq = p.seq;
             match out.publish(|sol| {
@@ -124,6 +127,7 @@ fn run() -> ServiceResult {
         max_us = latency.max() as f64 / 1e3,
         "end-to-end latency (source → pointing), after the first {STARTUP:?}"
     );
+    hops.log("after the first 5 s");
     r.map_err(|e| format!("event loop: {e:?}"))?;
     Ok(())
 }

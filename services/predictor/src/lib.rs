@@ -11,6 +11,7 @@
 pub mod direct;
 pub mod paper;
 pub mod ring;
+pub mod timing;
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -162,6 +163,11 @@ impl Predictor {
                     || now.duration_since(*arrived) >= self.wait
             }
         }
+    }
+
+    /// When the front frame arrived (taken from the subscriber).
+    pub fn front_arrived(&self) -> Option<Instant> {
+        self.pending.front().map(|(_, arrived)| *arrived)
     }
 
     /// When the front frame's deadline falls.

@@ -6,6 +6,7 @@ use clap::Parser;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use std::time::{Duration, Instant};
+use swellcast_predictor::timing::FrameTiming;
 use swellcast_predictor::Predictor;
 use swellcast_service_kit::{logging, HeartbeatSender, ServiceArgs, ServiceResult};
 use swellcast_wire::ipc::{service_node, Inlet, Outlet, Svc};
@@ -149,6 +150,7 @@ fn run() -> ServiceResult {
         .map_err(|e| format!("{e:?}"))?;
     let mut counters: Heartbeat = swellcast_wire::ipc::zeroed();
     counters.last_seq = u64::MAX;
+    let mut timing = FrameTiming::new();
     tracing::info!(channels = plan.channels.len(), horizons = ?plan.horizons, wait_ms, "predictor ready");
 
     loop {
@@ -166,6 +168,7 @@ fn run() -> ServiceResult {
                     Ok(Some(s)) => {
                         let f = *s.payload();
                         drop(s);
+                        timing.record_wake(f.stamps.ingest_ns, now_ns());
                         core.on_frame(f, Instant::now());
                         progress = true;
                     }
@@ -178,6 +181,7 @@ fn run() -> ServiceResult {
                 }
             }
             while core.front_due(Instant::now()) {
+                let arrived = core.front_arrived();
                 let r = out.publish(|set| {
                     core.predict_front(set);
                     set.stamps.predicted_ns = now_ns();
@@ -186,6 +190,9 @@ fn run() -> ServiceResult {
                     }
                     counters.last_seq = set.seq;
                 });
+                if let Some(a) = arrived {
+                    timing.record_queued(a.elapsed());
+                }
                 match r {
                     Ok(()) => counters.published += 1,
                     Err(e) => {
@@ -229,5 +236,6 @@ fn run() -> ServiceResult {
     }
     counters.flags |= beat_flags::STOPPING;
     beat.send(&counters);
+    timing.log();
     Ok(())
 }

@@ -94,6 +94,10 @@ pub struct SupervisorConfig {
     /// A service that has not sent its first heartbeat yet may take this long (the
     /// simulator builds its Levinson filters first).
     pub startup_grace_ms: u64,
+    /// Opt-in: critical path (source, ingest, predictor, pointing) at niceness −10,
+    /// estimators at +10 (see `priority.rs`). Off by default: measured, it lowers the
+    /// p50 but not the p99 tail, and starved estimators made a few forecasts stale.
+    pub priorities: bool,
 }
 
 impl Default for SupervisorConfig {
@@ -107,6 +111,7 @@ impl Default for SupervisorConfig {
             restart_window_s: 60,
             start_gate_ms: 10_000,
             startup_grace_ms: 30_000,
+            priorities: false,
         }
     }
 }

@@ -142,6 +142,12 @@ impl Supervisor {
             });
         }
         let child = cmd.spawn()?;
+        if self.policy.priorities {
+            let nice = super::priority::niceness(s.role);
+            if let Err(e) = super::priority::apply(child.id(), nice) {
+                tracing::warn!(service = %s.label(), nice, "cannot set niceness: {e}; left at the default");
+            }
+        }
         tracing::info!(service = %s.label(), pid = child.id(), generation = s.generation, "started");
         s.child = Some(child);
         s.started = Instant::now();
