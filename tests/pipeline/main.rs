@@ -159,7 +159,7 @@ fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
 }
 
 #[test]
-fn sigint_stops_the_pipeline_cleanly_and_leaves_only_the_global_mgmt_file() {
+fn sigint_stops_the_pipeline_cleanly_and_leaves_no_shared_memory() {
     let s = Scratch::new("sigint");
     let prefix = unique_prefix("sigint");
     let _shm = ShmGuard(prefix.clone());
@@ -186,7 +186,7 @@ fn sigint_stops_the_pipeline_cleanly_and_leaves_only_the_global_mgmt_file() {
     );
     let left = shm_entries(&prefix);
     assert!(
-        left.iter().all(|n| n.ends_with(".global_mgmt")) && left.len() <= 1,
+        left.is_empty(),
         "stale shared memory after a clean stop: {left:?}"
     );
 }

@@ -100,7 +100,8 @@ pub fn run(args: Args) -> CliResult {
     sup.stop_all(Duration::from_secs(3));
     let _ = std::fs::remove_dir_all(&run_dir);
     let cleaned = cleanup_dead_nodes(&prefix);
-    tracing::info!(cleaned, "pipeline stopped");
+    let removed = remove_global_mgmt(&prefix);
+    tracing::info!(cleaned, removed, "pipeline stopped");
     result
 }
 
@@ -260,4 +261,39 @@ fn cleanup_dead_nodes(prefix: &str) -> usize {
         let _ = d.try_remove_stale_resources();
     }
     n
+}
+
+/// iceoryx2 0.10 leaves one 16-byte `<prefix>…global_mgmt` file per prefix after its
+/// last node is gone. The prefix belongs to this run alone, so once no node of it is
+/// alive the file is removed: a clean stop leaves nothing in /dev/shm.
+fn remove_global_mgmt(prefix: &str) -> usize {
+    let Ok(cfg) = swellcast_wire::ipc::config(prefix) else {
+        return 0;
+    };
+    let mut alive = 0usize;
+    let listed = iceoryx2::node::Node::<Svc>::list(&cfg, |state| {
+        if !matches!(state, NodeState::Dead(_)) {
+            alive += 1;
+        }
+        CallbackProgression::Continue
+    });
+    if listed.is_err() || alive > 0 {
+        tracing::info!(alive, "nodes of this run still present: /dev/shm left as it is");
+        return 0;
+    }
+    let Ok(dir) = std::fs::read_dir("/dev/shm") else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in dir.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with(prefix) && name.ends_with(".global_mgmt") {
+            match std::fs::remove_file(entry.path()) {
+                Ok(()) => removed += 1,
+                Err(e) => tracing::warn!("cannot remove /dev/shm/{name}: {e}"),
+            }
+        }
+    }
+    removed
 }
