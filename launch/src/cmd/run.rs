@@ -278,7 +278,10 @@ fn remove_global_mgmt(prefix: &str) -> usize {
         CallbackProgression::Continue
     });
     if listed.is_err() || alive > 0 {
-        tracing::info!(alive, "nodes of this run still present: /dev/shm left as it is");
+        tracing::info!(
+            alive,
+            "nodes of this run still present: /dev/shm left as it is"
+        );
         return 0;
     }
     let Ok(dir) = std::fs::read_dir("/dev/shm") else {
