@@ -13,7 +13,7 @@ use std::process::ExitCode;
 /// Real-time ship-attitude prediction: estimate, predict and simulate pitch, roll, yaw
 /// and hull-deformation angles.
 #[derive(Parser, Debug)]
-#[command(name = "swellcast", version, about, long_about = None)]
+#[command(name = "swellcast", version)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -134,8 +134,13 @@ impl Status {
     pub fn line(&self) -> String {
         let mut out = format!("{:6.1}s {:5.1} fr/s", self.uptime_s, self.frames_per_s);
         for c in &self.channels {
+            if c.warming_up {
+                // no limits yet (their sd is infinite until the model has an estimate)
+                out.push_str(&format!(" | {} {:.3} (warming up)", c.name, c.angle));
+                continue;
+            }
             out.push_str(&format!(
-                " | {} {:.3}→{:.3}±{:.3}@{}s σa {:.2e} rel {:.2}s{}",
+                " | {} {:.3}→{:.3}±{:.3}@{}s σa {:.2e} rel {:.2}s",
                 c.name,
                 c.angle,
                 c.predicted,
@@ -143,7 +148,6 @@ impl Status {
                 c.horizon_s,
                 c.sigma_a,
                 c.reliable_s,
-                if c.warming_up { " (warming up)" } else { "" }
             ));
         }
         out.push_str(&format!(
@@ -154,5 +158,33 @@ impl Status {
             out.push_str(" | end of stream");
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn warming_up_channels_show_the_angle_without_infinite_limits() {
+        let ch = |name: &str, warming_up: bool| ChannelStatus {
+            name: name.into(),
+            model: "direct",
+            angle: 1.25,
+            horizon_s: 0.5,
+            predicted: 1.5,
+            sd: if warming_up { f64::INFINITY } else { 0.01 },
+            sigma_a: if warming_up { f64::INFINITY } else { 0.002 },
+            reliable_s: 0.0,
+            warming_up,
+        };
+        let s = Status {
+            channels: vec![ch("roll", true), ch("pitch", false)],
+            ..Default::default()
+        };
+        let line = s.line();
+        assert!(line.contains("| roll 1.250 (warming up)"), "{line}");
+        assert!(line.contains("| pitch 1.250→1.500±0.020@0.5s"), "{line}");
+        assert!(!line.contains("inf"), "{line}");
     }
 }
