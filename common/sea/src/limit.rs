@@ -58,64 +58,14 @@ pub fn prediction_limit_with_past(
     horizon_s: f64,
     past: Option<usize>,
 ) -> Result<WienerLimit, SeaError> {
-    let n_ch = cfg.channels.len();
-    if channel >= n_ch || channel >= MAX_CHANNELS {
-        return Err(SeaError::config(
-            "channel",
-            format!("index {channel} out of range (sea has {n_ch})"),
-        ));
-    }
-    if !(horizon_s >= 0.0 && horizon_s.is_finite()) {
-        return Err(SeaError::config(
-            "horizon",
-            format!("must be ≥ 0 s (got {horizon_s})"),
-        ));
-    }
+    check_channel(cfg, channel)?;
+    check_horizon(horizon_s)?;
     let dt = cfg.dt;
-    let parts: Vec<(f64, &Correlation, Option<usize>)> = (0..n_ch)
-        .filter(|&j| cfg.mixing[channel][j] != 0.0)
-        .map(|j| {
-            (
-                cfg.mixing[channel][j],
-                &cfg.channels[j].correlation,
-                cfg.channels[j].lag,
-            )
-        })
-        .collect();
+    let ChannelParts { parts, cross_terms } = ChannelParts::of(cfg, channel);
     let smooth = parts.iter().all(|(_, c, _)| c.is_smooth());
     let steps = horizon_s / dt;
-    if !smooth && (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
-        return Err(SeaError::config(
-            "horizon",
-            format!("{horizon_s} s is not a whole number of samples, and this channel's model is defined only at the sample instants"),
-        ));
-    }
-    // `[[cross]]` groups: latents in a group are correlated, adding M_ia M_ib Γ_ab(s) for
-    // every ordered pair a ≠ b of the group (the diagonal terms are in `parts`)
-    let cross_terms: Vec<(f64, &crate::cross::CrossSpec, usize, usize)> = cfg
-        .cross
-        .iter()
-        .flat_map(|g| {
-            let row = &cfg.mixing[channel];
-            g.channels.iter().enumerate().flat_map(move |(a, &ja)| {
-                g.channels
-                    .iter()
-                    .enumerate()
-                    .filter(move |&(b, &jb)| b != a && row[ja] * row[jb] != 0.0)
-                    .map(move |(b, &jb)| (row[ja] * row[jb], g, a, b))
-            })
-        })
-        .collect();
-    let order = parts
-        .iter()
-        .map(|(_, c, lag)| {
-            lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag))
-        })
-        .chain(
-            cross_terms
-                .iter()
-                .map(|(_, g, _, _)| g.order(cfg.lag_tolerance, cfg.max_lag)),
-        )
+    check_whole_samples(horizon_s, steps, smooth)?;
+    let order = ChannelParts::lags(&parts, &cross_terms, cfg)
         .max()
         .unwrap_or(1);
     let n = past
@@ -195,6 +145,99 @@ pub fn prediction_limit_with_past(
 struct Forms {
     full: [f64; 3],
     half_angle: f64,
+}
+
+/// A latent's weight in the channel, its correlation and its fixed lag (if given).
+pub(crate) type Part<'a> = (f64, &'a Correlation, Option<usize>);
+/// An ordered pair a ≠ b of one `[[cross]]` group's latents: weight M_ia M_ib, the group,
+/// a, b.
+pub(crate) type CrossTerm<'a> = (f64, &'a crate::cross::CrossSpec, usize, usize);
+
+/// The pieces of a channel's correlation Σ_j M_ij² R_j + Σ_{a≠b} M_ia M_ib Γ_ab, shared by
+/// the stationary and the heading limits.
+pub(crate) struct ChannelParts<'a> {
+    pub parts: Vec<Part<'a>>,
+    pub cross_terms: Vec<CrossTerm<'a>>,
+}
+
+impl<'a> ChannelParts<'a> {
+    pub(crate) fn of(cfg: &'a SeaConfig, channel: usize) -> Self {
+        let row = &cfg.mixing[channel];
+        let parts = (0..cfg.channels.len())
+            .filter(|&j| row[j] != 0.0)
+            .map(|j| (row[j], &cfg.channels[j].correlation, cfg.channels[j].lag))
+            .collect();
+        // `[[cross]]` groups: latents in a group are correlated, adding M_ia M_ib Γ_ab(s)
+        // for every ordered pair a ≠ b of the group (the diagonal terms are in `parts`)
+        let cross_terms = cfg
+            .cross
+            .iter()
+            .flat_map(|g| {
+                g.channels.iter().enumerate().flat_map(move |(a, &ja)| {
+                    g.channels
+                        .iter()
+                        .enumerate()
+                        .filter(move |&(b, &jb)| b != a && row[ja] * row[jb] != 0.0)
+                        .map(move |(b, &jb)| (row[ja] * row[jb], g, a, b))
+                })
+            })
+            .collect();
+        ChannelParts { parts, cross_terms }
+    }
+
+    /// The lag beyond which each piece's correlation is negligible.
+    pub(crate) fn lags<'b>(
+        parts: &'b [Part<'a>],
+        cross_terms: &'b [CrossTerm<'a>],
+        cfg: &'b SeaConfig,
+    ) -> impl Iterator<Item = usize> + 'b {
+        parts
+            .iter()
+            .map(|(_, c, lag)| {
+                lag.unwrap_or_else(|| c.negligible_lag(cfg.dt, cfg.lag_tolerance, cfg.max_lag))
+            })
+            .chain(
+                cross_terms
+                    .iter()
+                    .map(|(_, g, _, _)| g.order(cfg.lag_tolerance, cfg.max_lag)),
+            )
+    }
+}
+
+pub(crate) fn check_channel(cfg: &SeaConfig, channel: usize) -> Result<(), SeaError> {
+    let n_ch = cfg.channels.len();
+    if channel >= n_ch || channel >= MAX_CHANNELS {
+        return Err(SeaError::config(
+            "channel",
+            format!("index {channel} out of range (sea has {n_ch})"),
+        ));
+    }
+    Ok(())
+}
+
+pub(crate) fn check_horizon(horizon_s: f64) -> Result<(), SeaError> {
+    if !(horizon_s >= 0.0 && horizon_s.is_finite()) {
+        return Err(SeaError::config(
+            "horizon",
+            format!("must be ≥ 0 s (got {horizon_s})"),
+        ));
+    }
+    Ok(())
+}
+
+/// Rough models are defined only at the sample instants: their horizon must be whole samples.
+pub(crate) fn check_whole_samples(
+    horizon_s: f64,
+    steps: f64,
+    smooth: bool,
+) -> Result<(), SeaError> {
+    if !smooth && (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
+        return Err(SeaError::config(
+            "horizon",
+            format!("{horizon_s} s is not a whole number of samples, and this channel's model is defined only at the sample instants"),
+        ));
+    }
+    Ok(())
 }
 
 /// cᵀ Γ⁻¹ c for up to three right-hand sides, Γ = toeplitz(r) + white·I, by Levinson's

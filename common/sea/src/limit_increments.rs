@@ -27,8 +27,9 @@ use crate::config::SeaConfig;
 use crate::correlation::{Correlation, DERIVATIVES};
 use crate::error::SeaError;
 use crate::levinson::PIVOT_FLOOR;
-use crate::limit::{WienerLimit, MIN_PAST};
-use crate::MAX_CHANNELS;
+use crate::limit::{
+    check_channel, check_horizon, check_whole_samples, ChannelParts, WienerLimit, MIN_PAST,
+};
 
 /// See the module documentation. `channel` must be a heading (`[channel.heading]`). The
 /// past is n = max(2L, [`MIN_PAST`]) increments, L the longest order among the channel's
@@ -119,13 +120,7 @@ impl IncrementProblem {
         horizon_s: f64,
         past: Option<usize>,
     ) -> Result<Self, SeaError> {
-        let n_ch = cfg.channels.len();
-        if channel >= n_ch || channel >= MAX_CHANNELS {
-            return Err(SeaError::config(
-                "channel",
-                format!("index {channel} out of range (sea has {n_ch})"),
-            ));
-        }
+        check_channel(cfg, channel)?;
         let spec = &cfg.channels[channel];
         let Some(heading) = spec.heading.as_ref() else {
             return Err(SeaError::config(
@@ -133,55 +128,13 @@ impl IncrementProblem {
                 "not a heading: its limit is prediction_limit's",
             ));
         };
-        if !(horizon_s >= 0.0 && horizon_s.is_finite()) {
-            return Err(SeaError::config(
-                "horizon",
-                format!("must be ≥ 0 s (got {horizon_s})"),
-            ));
-        }
+        check_horizon(horizon_s)?;
         let dt = cfg.dt;
-        let parts: Vec<(f64, &Correlation, Option<usize>)> = (0..n_ch)
-            .filter(|&j| cfg.mixing[channel][j] != 0.0)
-            .map(|j| {
-                (
-                    cfg.mixing[channel][j],
-                    &cfg.channels[j].correlation,
-                    cfg.channels[j].lag,
-                )
-            })
-            .collect();
-        let row = &cfg.mixing[channel];
-        let cross_terms: Vec<(f64, &crate::cross::CrossSpec, usize, usize)> = cfg
-            .cross
-            .iter()
-            .flat_map(|g| {
-                g.channels.iter().enumerate().flat_map(move |(a, &ja)| {
-                    g.channels
-                        .iter()
-                        .enumerate()
-                        .filter(move |&(b, &jb)| b != a && row[ja] * row[jb] != 0.0)
-                        .map(move |(b, &jb)| (row[ja] * row[jb], g, a, b))
-                })
-            })
-            .collect();
+        let ChannelParts { parts, cross_terms } = ChannelParts::of(cfg, channel);
         let smooth = parts.iter().all(|(_, c, _)| c.is_smooth()) && cross_terms.is_empty();
         let steps = horizon_s / dt;
-        if !smooth && (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
-            return Err(SeaError::config(
-                "horizon",
-                format!("{horizon_s} s is not a whole number of samples, and this channel's model is defined only at the sample instants"),
-            ));
-        }
-        let order = parts
-            .iter()
-            .map(|(_, c, lag)| {
-                lag.unwrap_or_else(|| c.negligible_lag(dt, cfg.lag_tolerance, cfg.max_lag))
-            })
-            .chain(
-                cross_terms
-                    .iter()
-                    .map(|(_, g, _, _)| g.order(cfg.lag_tolerance, cfg.max_lag)),
-            )
+        check_whole_samples(horizon_s, steps, smooth)?;
+        let order = ChannelParts::lags(&parts, &cross_terms, cfg)
             .chain(std::iter::once(heading.drift.negligible_lag(
                 dt,
                 cfg.lag_tolerance,
