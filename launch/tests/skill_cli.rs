@@ -41,11 +41,13 @@ fn num(r: &serde_json::Value, key: &str, i: Option<usize>) -> f64 {
 
 /// Skill and calibration bounds for every direct row of a run. Measured on these seeds
 /// (commit of this test): angle/limit ≤ 1.142, rate/limit ≤ 1.304, cov95 0.948–0.961,
-/// cov50 0.472–0.544.
+/// cov50 0.472–0.544; acceleration/limit at h ≥ 0.5 s ≤ 1.33 (calm def_mast at 1 s; it
+/// was 2.41 with five-point stencils, see docs/skill.md).
 fn check(
     v: &serde_json::Value,
     max_angle: f64,
     max_rate: f64,
+    max_accel: f64,
     cover95: (f64, f64),
     cover50: (f64, f64),
 ) {
@@ -56,6 +58,10 @@ fn check(
         let (a, rt) = (num(r, "ratio", Some(0)), num(r, "ratio", Some(1)));
         assert!(a <= max_angle, "{what}: angle/limit {a} > {max_angle}");
         assert!(rt <= max_rate, "{what}: rate/limit {rt} > {max_rate}");
+        let ac = num(r, "ratio", Some(2));
+        if num(r, "horizon_s", None) >= 0.5 {
+            assert!(ac <= max_accel, "{what}: accel/limit {ac} > {max_accel}");
+        }
         let (c95, c50) = (num(r, "cover95", None), num(r, "cover50", None));
         assert!(
             (cover95.0..=cover95.1).contains(&c95),
@@ -84,7 +90,7 @@ fn moderate_sea_direct_model_near_the_limit_and_calibrated() {
         "--channel",
         "pitch,roll,def_bow",
     ]);
-    check(&v, 1.22, 1.40, (0.93, 0.975), (0.45, 0.58));
+    check(&v, 1.22, 1.40, 1.45, (0.93, 0.975), (0.45, 0.58));
     // The paper baseline is always in the table, and is much worse.
     for (d, p) in rows(&v, "direct").iter().zip(rows(&v, "paper")) {
         assert_eq!(d["channel"], p["channel"]);
@@ -110,7 +116,7 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
         "--model",
         "direct",
     ]);
-    check(&v, 1.22, 1.40, (0.93, 0.975), (0.45, 0.58));
+    check(&v, 1.22, 1.40, 1.45, (0.93, 0.975), (0.45, 0.58));
 }
 
 /// A heading against its own limit (the best linear predictor from its noisy increments,
@@ -135,7 +141,7 @@ fn heading_near_its_increment_limit_and_calibrated() {
         "--model",
         "direct",
     ]);
-    check(&v, 1.15, 1.25, (0.93, 0.975), (0.45, 0.58));
+    check(&v, 1.15, 1.25, 1.45, (0.93, 0.975), (0.45, 0.58));
     for r in rows(&v, "direct") {
         let a = num(r, "ratio", Some(0));
         assert!(

@@ -49,7 +49,7 @@ pub struct Args {
     /// Seconds at the start that are not scored (warm-up and convergence).
     #[arg(long, value_name = "S", default_value_t = 60.0)]
     pub skip: f64,
-    /// Override fields of the direct model's spec, KEY=VALUE[,…] (stencil, accel_stencil,
+    /// Override fields of the direct model's spec, KEY=VALUE[,…] (rate_window, accel_window,
     /// dense, box_growth, box_first, span_s, forgetting, residual_tau_s, warmup_s): for
     /// experiments; the defaults are the measured choice.
     #[arg(long, value_name = "K=V[,…]")]

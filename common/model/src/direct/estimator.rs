@@ -7,7 +7,8 @@
 //! β_h ← β_h + g_{t−h}(y − φ_{t−h}ᵀβ_h) with the stored shared gain (exact RLS per
 //! horizon, see [`super::rls`]); (3) update the shared P with φ_t; (4) when the last
 //! horizon of origin t − H is scored, update the rate and acceleration error variances
-//! from the central differences of that origin's error path.
+//! from the derivatives (local quartic fits, [`super::stencil`]) of that origin's error
+//! path.
 //!
 //! Limits are honest: the variances are exponentially weighted means of a-priori errors,
 //! minus the white sensor noise that the measured target contains (noise variance
@@ -138,8 +139,8 @@ impl DirectEstimator {
             reach: spec.reach(),
             stencils: Box::new(Stencils::new(
                 spec.steps,
-                spec.stencil,
-                spec.accel_stencil,
+                spec.rate_window,
+                spec.accel_window,
                 spec.dt,
             )),
             unwrap: Unwrapper::default(),

@@ -2,8 +2,9 @@
 //! of the regressors (from samples ≤ K) and forms predictions for K + l with parameters
 //! estimated through K − 1, as the pipeline's predictor process does.
 //!
-//! Angle at horizon h: z_K + φ_Kᵀβ_h. Rate and acceleration: central differences of
-//! that predicted path by five-point stencils across horizons ([`super::stencil`]) — the same as regressing the differenced targets. Limits: Gaussian
+//! Angle at horizon h: z_K + φ_Kᵀβ_h. Rate and acceleration: derivatives of the local
+//! least-squares quartic through that predicted path across horizons
+//! ([`super::stencil`]) — the same as regressing the differenced targets. Limits: Gaussian
 //! quantiles (1.96, 0.674) of the published out-of-sample sd, as in the paper's
 //! eq. (18) but with an honest sd. The reliability horizon is the longest horizon whose
 //! 95 % half-width stays within the spec's tolerance at every shorter horizon.
@@ -13,7 +14,7 @@ use super::regressors::{Layout, Regressors};
 use super::rls::dot;
 use super::stencil::{self, Stencils};
 use super::unwrap::{wrap_360, Unwrapper};
-use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED};
+use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED, MAX_STEPS};
 
 const Z95: f64 = 1.959_963_984_540_054;
 const Z50: f64 = 0.674_489_750_196_081_7;
@@ -46,6 +47,8 @@ pub struct DirectForecaster {
     horizons: [f64; MAX_REPORTED],
     count: usize,
     phi: [f64; MAX_REGRESSORS],
+    /// The predicted path z_{K+m} − z_K for m = 0..=steps (0 under the hold).
+    path: [f64; MAX_STEPS + 1],
     rejected: u64,
     stencils: Box<Stencils>,
 }
@@ -71,11 +74,12 @@ impl DirectForecaster {
             horizons: [0.0; MAX_REPORTED],
             count: horizons_s.len(),
             phi: [0.0; MAX_REGRESSORS],
+            path: [0.0; MAX_STEPS + 1],
             rejected: 0,
             stencils: Box::new(Stencils::new(
                 spec.steps,
-                spec.stencil,
-                spec.accel_stencil,
+                spec.rate_window,
+                spec.accel_window,
                 spec.dt,
             )),
         };
@@ -102,13 +106,18 @@ impl DirectForecaster {
         self.rejected
     }
 
-    /// Predicted path offset (from z_K) at step m, using the model or the hold.
-    #[inline]
-    fn path(&self, m: usize, params: &DirectParams, hold: bool) -> f64 {
-        if m == 0 || hold {
-            return 0.0;
+    /// Fills the predicted path (offsets from z_K) at steps 1..=steps, from the model or
+    /// the hold.
+    fn fill_path(&mut self, params: &DirectParams, hold: bool) {
+        let steps = self.spec.steps;
+        if hold {
+            self.path[..=steps].fill(0.0);
+            return;
         }
-        dot(&params.beta[m - 1][..self.n], &self.phi[..self.n])
+        self.path[0] = 0.0;
+        for m in 1..=steps {
+            self.path[m] = dot(&params.beta[m - 1][..self.n], &self.phi[..self.n]);
+        }
     }
 
     /// Takes sample K and writes predictions of K + l into `out[..horizons]`, using
@@ -140,11 +149,12 @@ impl DirectForecaster {
             flags |= DirectFlags::WARMING_UP;
         }
         let reliable = self.reliable_horizon(params);
+        self.fill_path(params, hold);
         for (i, o) in out.iter_mut().take(self.count).enumerate() {
             let h = self.steps[i];
-            let p0 = self.path(h, params, hold);
-            let rate = stencil::apply(self.stencils.rate(h), |m| self.path(m, params, hold));
-            let accel = stencil::apply(self.stencils.accel(h), |m| self.path(m, params, hold));
+            let p0 = self.path[h];
+            let rate = stencil::apply_slice(self.stencils.rate(h), &self.path);
+            let accel = stencil::apply_slice(self.stencils.accel(h), &self.path);
             let mut angle = z + p0;
             if self.spec.circular {
                 angle = wrap_360(angle);

@@ -15,8 +15,8 @@
 //! cannot do (measured: 1.3–2.4× the Wiener limit with point lags, ≤ 1.13× with boxes,
 //! see docs/skill.md).
 //!
-//! Rate and acceleration at horizon h are central differences of the predicted path
-//! across horizons h ± k; the limits come from honest a-priori (out-of-sample) residuals
+//! Rate and acceleration at horizon h are derivatives of the least-squares quartic
+//! through the predicted path across horizons h ± w ([`stencil`]); the limits come from honest a-priori (out-of-sample) residuals
 //! of each horizon minus the estimated white sensor noise; a fallback predictor (hold
 //! the last value) takes over, flagged, whenever the model does worse than it.
 

@@ -27,10 +27,11 @@ pub struct DirectSpec {
     pub circular: bool,
     /// Whole-sample horizons estimated: 1..=steps (max reported horizon + 2·max stencil).
     pub steps: usize,
-    /// Spacing k (samples) of the five-point stencil for the rate ([`super::stencil`]).
-    pub stencil: usize,
-    /// Spacing of the five-point stencil for the acceleration (wider: see there).
-    pub accel_stencil: usize,
+    /// Half-width w (steps) of the local quartic fit across horizons that gives the
+    /// rate ([`super::stencil`]).
+    pub rate_window: usize,
+    /// Half-width of the fit for the acceleration (wider: see there).
+    pub accel_window: usize,
     /// Dense differences z_t − z_{t−k}, k = 1..dense−1.
     pub dense: usize,
     /// Width growth factor of the box averages beyond the dense part.
@@ -54,19 +55,19 @@ impl DirectSpec {
     /// The measured default (docs/skill.md) for sampling interval `dt`, reporting
     /// horizons up to `max_horizon_s`.
     pub fn default_for(dt: f64, circular: bool, max_horizon_s: f64) -> Self {
-        let stencil = 2usize;
-        let accel_stencil = 6usize;
+        let rate_window = 8usize;
+        let accel_window = 16usize;
         let h = if dt > 0.0 && max_horizon_s.is_finite() {
             (max_horizon_s / dt).round().max(1.0) as usize
         } else {
             1
         };
-        DirectSpec {
+        let mut spec = DirectSpec {
             dt,
             circular,
-            steps: (h + 2 * accel_stencil.max(stencil)).min(MAX_STEPS),
-            stencil,
-            accel_stencil,
+            steps: 0,
+            rate_window,
+            accel_window,
             dense: 8,
             box_growth: 1.09,
             box_first: 2,
@@ -75,12 +76,21 @@ impl DirectSpec {
             residual_tau_s: 20.0,
             warmup_s: 30.0,
             tolerance_deg: 0.05,
-        }
+        };
+        spec.steps = spec.steps_for(h);
+        spec
+    }
+
+    /// The steps to estimate for reported horizons up to `max_h` steps: the windows'
+    /// reach beyond it, and at least one whole window (shifted forward near the origin).
+    pub fn steps_for(&self, max_h: usize) -> usize {
+        let w = self.rate_window.max(self.accel_window);
+        (max_h + self.reach()).max(2 * w + 1).min(MAX_STEPS)
     }
 
     /// Steps beyond the longest reported horizon that the stencils need.
     pub fn reach(&self) -> usize {
-        super::stencil::reach(self.stencil.max(self.accel_stencil))
+        super::stencil::reach(self.rate_window.max(self.accel_window))
     }
 
     /// Span of the regressors in samples.
@@ -98,10 +108,14 @@ impl DirectSpec {
             return bad("steps", format!("{} is not in 2..={MAX_STEPS}", self.steps));
         }
         for (field, k) in [
-            ("stencil", self.stencil),
-            ("accel_stencil", self.accel_stencil),
+            ("rate_window", self.rate_window),
+            ("accel_window", self.accel_window),
         ] {
-            if k == 0 || 4 * k + 1 > self.steps {
+            let max = super::stencil::MAX_HALF_WIDTH;
+            if !(2..=max).contains(&k) {
+                return bad(field, format!("{k} is not in 2..={max}"));
+            }
+            if 2 * k + 1 > self.steps {
                 return bad(field, format!("{k} does not fit in {} steps", self.steps));
             }
         }

@@ -1,18 +1,49 @@
-//! Rate and acceleration from a predicted path: five-point finite-difference stencils
-//! across horizons, exact for polynomials of degree 4.
+//! Rate and acceleration from a predicted path: the derivative at step h of the
+//! least-squares quartic through the path at steps h − w … h + w (a Savitzky–Golay
+//! filter across horizons), exact for polynomials of degree 4.
 //!
-//! Why five points and a wide spacing: the path's steps carry independent estimation
-//! noise (each horizon's target has its own sensor noise), which a second difference
-//! amplifies by 1/(kΔt)⁴ in variance, so the acceleration needs a wide spacing k; the
-//! three-point stencil's bias ω²(kΔt)²/12 would then dominate, the five-point one's is
-//! O((ωkΔt)⁴). Near the origin the points are shifted forward (never below step 1: the
-//! path at step 0 is the noisy sample itself) and the weights are solved for the
-//! shifted points (a 5 × 5 Vandermonde system, done once at construction).
+//! Why a least-squares fit over every step rather than a five-point stencil: each step's
+//! coefficients carry estimation noise that is independent from step to step (each
+//! horizon's target has its own sensor noise), and a second difference amplifies it by
+//! 1/(kΔt)⁴ in variance. A quartic fitted to all 2w + 1 points has the same reach and
+//! bias order, O((ωwΔt)⁴), as the five-point stencil of spacing w/2, but a white-noise
+//! gain 8× smaller for the acceleration at w = 12 (Σw² = 149 vs 1212 at Δt = 0.05 s):
+//! measured on the calm deformation channels, whose acceleration is noise-dominated.
+//! Near the origin the window is shifted forward (never below step 1: the path at step 0
+//! is the noisy sample itself) and the fit is made about h on the shifted points. The
+//! weights are solved once, at construction.
 
 use super::MAX_STEPS;
 
-/// Taps (step, weight) of one derivative.
-pub type Taps = [(usize, f64); 5];
+/// Most points one derivative's window may have (half-width ≤ [`MAX_HALF_WIDTH`]).
+pub const MAX_HALF_WIDTH: usize = 24;
+const MAX_TAPS: usize = 2 * MAX_HALF_WIDTH + 1;
+/// Degree of the local polynomial.
+const DEGREE: usize = 4;
+
+/// The weights of one derivative at one step: steps `first .. first + len`.
+#[derive(Debug, Clone, Copy)]
+pub struct Taps {
+    first: usize,
+    len: usize,
+    w: [f64; MAX_TAPS],
+}
+
+impl Taps {
+    const EMPTY: Taps = Taps {
+        first: 1,
+        len: 0,
+        w: [0.0; MAX_TAPS],
+    };
+
+    /// (step, weight) pairs.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.w[..self.len]
+            .iter()
+            .enumerate()
+            .map(move |(j, &w)| (self.first + j, w))
+    }
+}
 
 /// Rate and acceleration taps for every step 1..=steps − reach.
 #[derive(Debug, Clone)]
@@ -21,23 +52,24 @@ pub struct Stencils {
     accel: [Taps; MAX_STEPS],
 }
 
-/// Steps beyond h a stencil of spacing k may reach: the centred stencil's 2k.
-pub fn reach(k: usize) -> usize {
-    2 * k
+/// Steps beyond h a window of half-width w may reach.
+pub fn reach(w: usize) -> usize {
+    w
 }
 
 impl Stencils {
-    /// Spacing `k_rate` for the rate, `k_accel` for the acceleration; horizons up to
-    /// `steps − 2·max(k)`.
-    pub fn new(steps: usize, k_rate: usize, k_accel: usize, dt: f64) -> Self {
+    /// Half-width `w_rate` for the rate, `w_accel` for the acceleration (each in
+    /// DEGREE/2..=MAX_HALF_WIDTH, checked by the spec); horizons up to
+    /// `steps − max(w)`.
+    pub fn new(steps: usize, w_rate: usize, w_accel: usize, dt: f64) -> Self {
         let mut s = Stencils {
-            rate: [[(1, 0.0); 5]; MAX_STEPS],
-            accel: [[(1, 0.0); 5]; MAX_STEPS],
+            rate: [Taps::EMPTY; MAX_STEPS],
+            accel: [Taps::EMPTY; MAX_STEPS],
         };
-        let last = steps.saturating_sub(reach(k_rate.max(k_accel)));
+        let last = steps.saturating_sub(reach(w_rate.max(w_accel)));
         for h in 1..=last.min(MAX_STEPS) {
-            s.rate[h - 1] = taps(h, k_rate, dt, 1);
-            s.accel[h - 1] = taps(h, k_accel, dt, 2);
+            s.rate[h - 1] = taps(h, w_rate, dt, 1);
+            s.accel[h - 1] = taps(h, w_accel, dt, 2);
         }
         s
     }
@@ -51,33 +83,45 @@ impl Stencils {
     }
 }
 
-/// Weights of the `deriv`-th derivative at step h from the points m0 + j·k, j = 0..4,
-/// m0 = max(h − 2k, 1).
-fn taps(h: usize, k: usize, dt: f64, deriv: usize) -> Taps {
-    let m0 = h.saturating_sub(2 * k).max(1);
-    let u: [f64; 5] = std::array::from_fn(|j| ((m0 + j * k) as f64 - h as f64) / k as f64);
-    // Σ_j w_j u_j^p = p!·δ_{p,deriv}, p = 0..4 (Taylor expansion about h, unit spacing).
-    let mut a = [[0.0f64; 6]; 5];
+/// Weights of the `deriv`-th derivative at step h of the least-squares quartic through
+/// the points m0 … m0 + 2w, m0 = max(h − w, 1).
+fn taps(h: usize, w: usize, dt: f64, deriv: usize) -> Taps {
+    let w = w.clamp(DEGREE / 2, MAX_HALF_WIDTH);
+    let m0 = h.saturating_sub(w).max(1);
+    let len = 2 * w + 1;
+    // Abscissae about h in units of w (conditioning), powers 0..=DEGREE.
+    let u = |j: usize| ((m0 + j) as f64 - h as f64) / w as f64;
+    // Normal equations M c = e_deriv, M = VᵀV; the weight of point j is deriv!·v_jᵀc.
+    let mut a = [[0.0f64; DEGREE + 2]; DEGREE + 1];
     for (p, row) in a.iter_mut().enumerate() {
-        for j in 0..5 {
-            row[j] = u[j].powi(p as i32);
+        for (q, x) in row.iter_mut().take(DEGREE + 1).enumerate() {
+            *x = (0..len).map(|j| u(j).powi((p + q) as i32)).sum();
         }
-        row[5] = if p == deriv {
-            (1..=deriv).product::<usize>() as f64
-        } else {
-            0.0
-        };
+        row[DEGREE + 1] = if p == deriv { 1.0 } else { 0.0 };
     }
-    let w = solve5(a);
-    let scale = (k as f64 * dt).powi(deriv as i32);
-    std::array::from_fn(|j| (m0 + j * k, w[j] / scale))
+    let c = solve(a);
+    let fact = (1..=deriv).product::<usize>() as f64;
+    let scale = fact / (w as f64 * dt).powi(deriv as i32);
+    let mut t = Taps {
+        first: m0,
+        len,
+        w: [0.0; MAX_TAPS],
+    };
+    for (j, x) in t.w.iter_mut().take(len).enumerate() {
+        *x = scale
+            * (0..=DEGREE)
+                .map(|p| c[p] * u(j).powi(p as i32))
+                .sum::<f64>();
+    }
+    t
 }
 
-/// Gaussian elimination with partial pivoting on an augmented 5 × 6 system (the
-/// Vandermonde matrix of distinct points is never singular).
-fn solve5(mut a: [[f64; 6]; 5]) -> [f64; 5] {
-    for c in 0..5 {
-        let p = (c..5)
+/// Gaussian elimination with partial pivoting on the augmented normal equations (the
+/// Gram matrix of 2w + 1 ≥ 5 distinct points is positive definite).
+fn solve(mut a: [[f64; DEGREE + 2]; DEGREE + 1]) -> [f64; DEGREE + 1] {
+    const N: usize = DEGREE + 1;
+    for c in 0..N {
+        let p = (c..N)
             .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
             .unwrap_or(c);
         a.swap(c, p);
@@ -89,10 +133,10 @@ fn solve5(mut a: [[f64; 6]; 5]) -> [f64; 5] {
             }
         }
     }
-    let mut x = [0.0; 5];
-    for r in (0..5).rev() {
-        let s: f64 = (r + 1..5).map(|k| a[r][k] * x[k]).sum();
-        x[r] = (a[r][5] - s) / a[r][r];
+    let mut x = [0.0; N];
+    for r in (0..N).rev() {
+        let s: f64 = (r + 1..N).map(|k| a[r][k] * x[k]).sum();
+        x[r] = (a[r][N] - s) / a[r][r];
     }
     x
 }
@@ -100,12 +144,22 @@ fn solve5(mut a: [[f64; 6]; 5]) -> [f64; 5] {
 /// Σ w·path(m) over the taps.
 #[inline]
 pub fn apply(t: &Taps, path: impl Fn(usize) -> f64) -> f64 {
-    t.iter().map(|&(m, w)| w * path(m)).sum()
+    t.iter().map(|(m, w)| w * path(m)).sum()
+}
+
+/// Σ w·path[m] over the taps, the path given as a slice indexed by step.
+#[inline]
+pub fn apply_slice(t: &Taps, path: &[f64]) -> f64 {
+    t.w[..t.len]
+        .iter()
+        .zip(&path[t.first..t.first + t.len])
+        .map(|(w, p)| w * p)
+        .sum()
 }
 
 /// Variance factor of white noise on the path's steps: Σ w².
 pub fn noise_gain(t: &Taps) -> f64 {
-    t.iter().map(|(_, w)| w * w).sum()
+    t.w[..t.len].iter().map(|w| w * w).sum()
 }
 
 #[cfg(test)]
@@ -118,16 +172,23 @@ mod tests {
         let f = |t: f64| 1.0 + 2.0 * t - 3.0 * t * t + 0.5 * t.powi(3) - 0.25 * t.powi(4);
         let fd = |t: f64| 2.0 - 6.0 * t + 1.5 * t * t - t.powi(3);
         let fdd = |t: f64| -6.0 + 3.0 * t - 3.0 * t * t;
-        let s = Stencils::new(40, 2, 6, dt);
+        let s = Stencils::new(40, 4, 12, dt);
+        let path: Vec<f64> = (0..=40).map(|m| f(m as f64 * dt)).collect();
         for h in [1usize, 3, 5, 10, 20, 28] {
             let t = h as f64 * dt;
-            let path = |m: usize| f(m as f64 * dt);
-            assert!((apply(s.rate(h), path) - fd(t)).abs() < 1e-8, "rate at {h}");
-            assert!(
-                (apply(s.accel(h), path) - fdd(t)).abs() < 1e-6,
-                "accel at {h}"
-            );
-            assert!(s.accel(h).iter().all(|&(m, _)| (1..=40).contains(&m)));
+            let p = |m: usize| path[m];
+            assert!((apply(s.rate(h), p) - fd(t)).abs() < 1e-8, "rate at {h}");
+            assert!((apply(s.accel(h), p) - fdd(t)).abs() < 1e-6, "accel at {h}");
+            assert_eq!(apply_slice(s.accel(h), &path), apply(s.accel(h), p));
+            assert!(s.accel(h).iter().all(|(m, _)| (1..=40).contains(&m)));
         }
+    }
+
+    #[test]
+    fn least_squares_window_is_quieter_than_five_points() {
+        // Five-point centred second difference of spacing 6 at Δt = 0.05: Σw² = 1212.
+        let s = Stencils::new(40, 4, 12, 0.05);
+        let g = noise_gain(s.accel(20));
+        assert!((g - 149.27).abs() < 0.1, "{g}");
     }
 }

@@ -53,7 +53,7 @@ fn six_second_sine_half_second_ahead() {
         worst[2] = worst[2].max((p.accel + amp * w * w * (w * t).sin()).abs());
     }
     assert!(worst[0] < 1e-3 * amp, "angle error {}", worst[0]);
-    // Central differences over ±4 samples: bias ω²(kΔt)²/6 ≈ 0.73 % of the rate amplitude.
+    // Local quartic fits across ±8 / ±16 steps: relative bias < 0.01 % at ω = 1.05 rad/s.
     assert!(worst[1] < 1e-2 * amp * w, "rate error {}", worst[1]);
     assert!(worst[2] < 1e-2 * amp * w * w, "accel error {}", worst[2]);
 }

@@ -95,8 +95,8 @@ fn tuned(mut spec: DirectSpec, tune: &[(String, f64)]) -> Result<DirectSpec, Str
     let max_h = spec.steps - spec.reach();
     for (key, v) in tune {
         match key.as_str() {
-            "stencil" => spec.stencil = *v as usize,
-            "accel_stencil" => spec.accel_stencil = *v as usize,
+            "rate_window" => spec.rate_window = *v as usize,
+            "accel_window" => spec.accel_window = *v as usize,
             "dense" => spec.dense = *v as usize,
             "box_growth" => spec.box_growth = *v,
             "box_first" => spec.box_first = *v as usize,
@@ -107,6 +107,6 @@ fn tuned(mut spec: DirectSpec, tune: &[(String, f64)]) -> Result<DirectSpec, Str
             other => return Err(format!("--tune: unknown key `{other}`")),
         }
     }
-    spec.steps = (max_h + spec.reach()).min(swellcast_model::direct::MAX_STEPS);
+    spec.steps = spec.steps_for(max_h);
     Ok(spec)
 }
