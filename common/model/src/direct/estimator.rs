@@ -41,6 +41,44 @@ const CHANGE_HOLD_S: f64 = 20.0;
 const CHANGE_FORGETTING_TAU_S: f64 = 10.0;
 /// Seconds of model predictions before the model's error statistics start.
 const SETTLE_S: f64 = 10.0;
+/// Memory (seconds) of the error moments that weigh the long and the short bank.
+const COMBINE_TAU_S: f64 = 60.0;
+
+/// Out-of-sample error moments of the two banks at one horizon, and the convex weight
+/// of the long bank that minimises the combined error variance (Bates–Granger):
+/// w = (s₂₂ − s₁₂)/(s₁₁ + s₂₂ − 2s₁₂), clamped to [0, 1].
+#[derive(Debug, Clone, Copy)]
+struct Combination {
+    s11: Ewma,
+    s22: Ewma,
+    s12: Ewma,
+}
+
+impl Combination {
+    fn new(alpha: f64) -> Self {
+        let e = Ewma::new(alpha);
+        Combination {
+            s11: e,
+            s22: e,
+            s12: e,
+        }
+    }
+    fn push(&mut self, e_long: f64, e_short: f64) {
+        self.s11.push(e_long * e_long);
+        self.s22.push(e_short * e_short);
+        self.s12.push(e_long * e_short);
+    }
+    /// Weight of the long bank (1 before any data).
+    fn weight(&self) -> f64 {
+        let (a, b, c) = (self.s11.mean, self.s22.mean, self.s12.mean);
+        let d = a + b - 2.0 * c;
+        if self.s11.weight > 0.0 && d > 0.0 && d.is_finite() {
+            ((b - c) / d).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+}
 
 /// Counters of what the estimator did with its input.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -75,6 +113,16 @@ impl Ewma {
     }
 }
 
+/// One horizon's RLS update β ← β + g(y − φᵀβ) with a stored shared gain; false if the
+/// result is not finite.
+fn rls_step(beta: &mut [f64], phi: &[f64], gain: &[f64], y: f64) -> bool {
+    let e = y - dot(phi, beta);
+    for (b, g) in beta.iter_mut().zip(gain) {
+        *b += g * e;
+    }
+    e.is_finite() && beta.last().is_some_and(|b| b.is_finite())
+}
+
 pub struct DirectEstimator {
     spec: DirectSpec,
     layout: Layout,
@@ -85,14 +133,28 @@ pub struct DirectEstimator {
     stencils: Box<Stencils>,
     unwrap: Unwrapper,
     regs: Regressors,
+    /// The long bank: every regressor.
     rls: SharedGain,
+    /// The short bank: the first `n_short` regressors (the spec's short span). Fewer
+    /// coefficients learn faster and carry less estimation noise; the long span is
+    /// needed for narrow-band seas. The published β is their per-horizon convex
+    /// combination ([`Combination`]); φ_short is a prefix of φ, so the combination is one
+    /// β over φ and the forecaster does not know there are two banks.
+    rls_short: SharedGain,
+    n_short: usize,
+    beta_long: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
+    beta_short: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
+    combine: [Combination; MAX_STEPS],
     /// Ring over origins s (index s % RING): φ_s, g_s, z_s, out-of-sample predictions
     /// of every horizon, and the model's and the hold's errors.
     phi: Box<[[f64; MAX_REGRESSORS]; RING]>,
     gain: Box<[[f64; MAX_REGRESSORS]; RING]>,
+    gain_short: Box<[[f64; MAX_REGRESSORS]; RING]>,
     z: [f64; RING],
     valid: [bool; RING],
     pred: Box<[[f64; MAX_STEPS]; RING]>,
+    pred_long: Box<[[f64; MAX_STEPS]; RING]>,
+    pred_short: Box<[[f64; MAX_STEPS]; RING]>,
     err: Box<[[f64; MAX_STEPS + 1]; RING]>,
     hold: Box<[[f64; MAX_STEPS + 1]; RING]>,
     model_var: [Ewma; MAX_STEPS],
@@ -125,6 +187,7 @@ impl DirectEstimator {
         spec.validate()?;
         let layout = Layout::new(spec);
         let n = layout.count();
+        let n_short = spec.short_regressors();
         let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
         let e = Ewma::new(alpha);
         let mut params = DirectParams::empty();
@@ -146,11 +209,19 @@ impl DirectEstimator {
             unwrap: Unwrapper::default(),
             regs: Regressors::new(layout),
             rls: SharedGain::new(n, spec.forgetting, 1e4),
+            rls_short: SharedGain::new(n_short, spec.forgetting, 1e4),
+            n_short,
+            beta_long: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+            beta_short: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+            combine: [Combination::new((spec.dt / COMBINE_TAU_S).min(1.0)); MAX_STEPS],
             phi: Box::new([[0.0; MAX_REGRESSORS]; RING]),
             gain: Box::new([[0.0; MAX_REGRESSORS]; RING]),
+            gain_short: Box::new([[0.0; MAX_REGRESSORS]; RING]),
             z: [0.0; RING],
             valid: [false; RING],
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
+            pred_long: Box::new([[0.0; MAX_STEPS]; RING]),
+            pred_short: Box::new([[0.0; MAX_STEPS]; RING]),
             err: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             hold: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             model_var: [e; MAX_STEPS],
@@ -223,9 +294,11 @@ impl DirectEstimator {
         let ready = self.regs.ready();
         if ready {
             self.regs.fill(&mut self.scratch);
-            let n = self.n;
+            let (n, ns) = (self.n, self.n_short);
             for h in 0..self.steps {
                 self.pred[slot][h] = dot(&self.params.beta[h][..n], &self.scratch[..n]);
+                self.pred_long[slot][h] = dot(&self.beta_long[h][..n], &self.scratch[..n]);
+                self.pred_short[slot][h] = dot(&self.beta_short[h][..ns], &self.scratch[..ns]);
             }
         }
 
@@ -249,18 +322,18 @@ impl DirectEstimator {
                 self.quick_model.push(e_oos * e_oos);
                 self.quick_hold.push(y * y);
             }
-            let b = &mut self.params.beta[h - 1];
-            let (phi, g) = (&self.phi[s], &self.gain[s]);
-            let mut fit = 0.0;
-            for j in 0..self.n {
-                fit += phi[j] * b[j];
-            }
-            let e = y - fit;
-            for j in 0..self.n {
-                b[j] += g[j] * e;
-            }
-            finite &= b[self.n - 1].is_finite() && e.is_finite();
+            self.combine[h - 1].push(y - self.pred_long[s][h - 1], y - self.pred_short[s][h - 1]);
+            let phi = &self.phi[s];
+            finite &= rls_step(&mut self.beta_long[h - 1][..self.n], phi, &self.gain[s], y);
+            let ns = self.n_short;
+            finite &= rls_step(
+                &mut self.beta_short[h - 1][..ns],
+                &phi[..ns],
+                &self.gain_short[s],
+                y,
+            );
         }
+        self.publish_beta();
 
         // (3) shared gain for origin t.
         if ready {
@@ -268,6 +341,9 @@ impl DirectEstimator {
             finite &= self
                 .rls
                 .update(&self.scratch[..self.n], &mut self.gain[slot]);
+            finite &= self
+                .rls_short
+                .update(&self.scratch[..self.n_short], &mut self.gain_short[slot]);
             self.z[slot] = zr;
             self.err[slot][0] = 0.0;
             self.hold[slot][0] = 0.0;
@@ -287,6 +363,26 @@ impl DirectEstimator {
         self.check(finite);
         self.publish_sd();
         &self.params
+    }
+
+    /// β_h = w_h β_long,h + (1 − w_h) β_short,h (the short bank's missing regressors
+    /// have coefficient 0).
+    fn publish_beta(&mut self) {
+        let (n, ns) = (self.n, self.n_short);
+        for h in 0..self.steps {
+            let w = self.combine[h].weight();
+            let (b, l, sh) = (
+                &mut self.params.beta[h],
+                &self.beta_long[h],
+                &self.beta_short[h],
+            );
+            for j in 0..ns {
+                b[j] = w * l[j] + (1.0 - w) * sh[j];
+            }
+            for j in ns..n {
+                b[j] = w * l[j];
+            }
+        }
     }
 
     fn noise_update(&mut self, z: f64) {
@@ -326,8 +422,18 @@ impl DirectEstimator {
                 "direct model failed its checks: RLS reset"
             );
             self.rls.reset();
-            for b in self.params.beta.iter_mut() {
+            self.rls_short.reset();
+            for b in self
+                .params
+                .beta
+                .iter_mut()
+                .chain(self.beta_long.iter_mut())
+                .chain(self.beta_short.iter_mut())
+            {
                 b.fill(0.0);
+            }
+            for c in self.combine.iter_mut() {
+                *c = Combination::new(c.s11.alpha);
             }
             for v in self.model_var.iter_mut() {
                 *v = Ewma::new(v.alpha);
@@ -388,10 +494,13 @@ impl DirectEstimator {
             self.change_left = (CHANGE_HOLD_S / self.spec.dt) as u64;
             let fast = 1.0 - self.spec.dt / CHANGE_FORGETTING_TAU_S;
             self.rls.set_forgetting(fast.min(self.spec.forgetting));
+            self.rls_short
+                .set_forgetting(fast.min(self.spec.forgetting));
         } else if self.change_left > 0 {
             self.change_left -= 1;
             if self.change_left == 0 {
                 self.rls.set_forgetting(self.spec.forgetting);
+                self.rls_short.set_forgetting(self.spec.forgetting);
             }
         }
     }

@@ -10,15 +10,20 @@
 //! coefficients are updated when its target arrives, h samples later ([`estimator`]).
 //!
 //! The regressors are the level, recent differences `z_t − z_{t−k}` (k = 1..7) and
-//! differences to *box averages* of the past out to ~48 s: averaging over each box keeps
-//! the narrow-band sea and averages the white sensor noise, which sparse point lags
-//! cannot do (measured: 1.3–2.4× the Wiener limit with point lags, ≤ 1.13× with boxes,
-//! see docs/skill.md).
+//! differences to weighted means of the past under cubic B-spline kernels out to 100 s
+//! ([`regressors`]): a smooth kernel keeps the narrow-band sea and averages the white
+//! sensor noise, which sparse point lags cannot do (measured: 1.3–2.4× the Wiener limit
+//! with point lags; by least squares on 4-hour series, worst 1 s roll of four seas 1.20×
+//! with the earlier box means and 1.05× with the splines, docs/skill.md).
+//! Two banks of coefficients — all regressors, and the prefix that spans 10 s — are
+//! estimated side by side and combined per horizon by their recent errors
+//! ([`estimator`]).
 //!
 //! Rate and acceleration at horizon h are derivatives of the least-squares quartic
-//! through the predicted path across horizons h ± w ([`stencil`]); the limits come from honest a-priori (out-of-sample) residuals
-//! of each horizon minus the estimated white sensor noise; a fallback predictor (hold
-//! the last value) takes over, flagged, whenever the model does worse than it.
+//! through the predicted path across horizons h ± w ([`stencil`]); the limits come from
+//! honest a-priori (out-of-sample) residuals of each horizon minus the estimated white
+//! sensor noise; a fallback predictor (hold the last value) takes over, flagged,
+//! whenever the model does worse than it.
 
 pub mod channel;
 pub mod dispatch;
@@ -40,7 +45,7 @@ pub use forecast::{DirectForecaster, DirectPrediction};
 pub use params::{DirectFlags, DirectParams};
 pub use spec::{DirectSpec, DirectSpecError};
 
-/// Most regressors φ may have (constant + level + dense differences + boxes).
+/// Most regressors φ may have (constant + level + dense differences + kernels).
 pub const MAX_REGRESSORS: usize = 64;
 /// Most whole-sample horizons the estimator keeps (3.2 s at 20 Hz, including the rate
 /// stencil's margin).

@@ -1,27 +1,39 @@
 //! The regressor vector φ_t of the direct model, built from the channel's past.
 //!
-//! φ_t = (1, level, z_t − z_{t−k} for k = 1..dense−1, z_t − box_j for each box j) where
-//! box_j is the mean of z over lags [a_j, a_j + w_j), the boxes tiling [dense, span) with
-//! widths growing geometrically. The constant absorbs any offset (and, on an unwrapped
-//! yaw, a mean turn rate); the level (non-circular channels only: a heading has no
-//! fixed reference) carries the mean reversion of a stationary sea.
+//! φ_t = (1, level, z_t − z_{t−k} for k = 1..dense−1, z_t − K_i(t) for each kernel i)
+//! where K_i(t) = Σ_j b_i(j) z_{t−j} / Σ_j b_i(j) is a weighted mean of the past under
+//! the cubic B-spline b_i on the knots c_i … c_{i+4} (lags). The knots start at
+//! `knot_start` and their spacing grows geometrically (`knot_first`·`knot_growth`^m,
+//! rounded) out to the span (100 s by default). The constant absorbs any offset (and,
+//! on an unwrapped yaw, a mean turn rate); the level (non-circular channels only: a
+//! heading has no fixed reference) carries the mean reversion of a stationary sea.
 //!
-//! Why boxes rather than point lags: a box keeps a narrow-band sea (roll periods 6–20 s
-//! are much longer than any box) while averaging the white sensor noise over w_j samples.
-//! Box sums are kept incrementally, O(1) per box per sample, and one box per sample is
-//! re-summed exactly so rounding never accumulates.
+//! Why smooth kernels over a long span: the Wiener predictor of a narrow-band sea from
+//! noisy samples is a smooth weight function over many wave periods. A weighted mean
+//! keeps the sea (periods 6–20 s are much longer than any kernel's spacing) and averages
+//! the white sensor noise, which sparse point lags cannot do; the cubic splines represent
+//! a smooth weight function far better than the earlier piecewise-constant boxes with
+//! the same number of regressors. Measured by least squares on 4-hour series (no
+//! estimation error): roll 1 s on the 20 s-period sea 1.198 → 1.041 × the limit, worst
+//! of four seas 1.198 → 1.049, with 54 regressors (docs/skill.md).
+//!
+//! The kernels are applied as FIR dot products over a doubled history ring (every
+//! window is one contiguous slice, so the loops vectorise): ≈ 7 700 multiply-adds per
+//! sample for the default span, exact, with no running sums to drift.
 
 use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN};
+
+/// Most kernel taps in total: each lag lies under at most four cubic splines.
+pub const MAX_TAPS: usize = 4 * MAX_SPAN;
 
 /// Where each regressor looks: fixed for a spec, shared by estimator and forecaster.
 #[derive(Debug, Clone, Copy)]
 pub struct Layout {
     pub level: bool,
     pub dense: usize,
-    /// Box j covers lags [start[j], start[j] + width[j]).
-    pub box_start: [usize; MAX_REGRESSORS],
-    pub box_width: [usize; MAX_REGRESSORS],
-    pub boxes: usize,
+    /// Knot lags c_0 < c_1 < …; kernel i uses c_i … c_{i+4}.
+    pub knots: [usize; MAX_REGRESSORS + 4],
+    pub kernels: usize,
     /// Samples of history needed before φ is defined (the deepest lag + 1).
     pub span: usize,
 }
@@ -32,58 +44,107 @@ impl Layout {
         let mut l = Layout {
             level: !spec.circular,
             dense: spec.dense,
-            box_start: [0; MAX_REGRESSORS],
-            box_width: [0; MAX_REGRESSORS],
-            boxes: 0,
+            knots: [0; MAX_REGRESSORS + 4],
+            kernels: 0,
             span: spec.dense,
         };
-        let mut start = spec.dense;
-        let mut width = spec.box_first as f64;
         let fixed = 1 + usize::from(l.level) + spec.dense - 1;
-        while fixed + l.boxes < MAX_REGRESSORS {
-            let w = (width.round() as usize).max(1);
-            if start + w > span {
-                break;
-            }
-            l.box_start[l.boxes] = start;
-            l.box_width[l.boxes] = w;
-            l.boxes += 1;
-            start += w;
-            width *= spec.box_growth;
+        let mut c = spec.knot_start.max(1);
+        let mut width = spec.knot_first as f64;
+        let mut count = 0;
+        while count < l.knots.len() && c <= span {
+            l.knots[count] = c;
+            count += 1;
+            c += (width.round() as usize).max(1);
+            width *= spec.knot_growth;
         }
-        l.span = start;
+        l.kernels = count.saturating_sub(4).min(MAX_REGRESSORS - fixed);
+        if l.kernels > 0 {
+            // The deepest tap is c_{i+4} − 1 (the spline vanishes at its last knot).
+            l.span = l.span.max(l.knots[l.kernels + 3]);
+        }
         l
     }
 
     /// Number of regressors n.
     pub fn count(&self) -> usize {
-        1 + usize::from(self.level) + (self.dense - 1) + self.boxes
+        1 + usize::from(self.level) + (self.dense - 1) + self.kernels
+    }
+
+    /// Kernel i's taps: lags first..first + len.
+    fn window(&self, i: usize) -> (usize, usize) {
+        let (a, b) = (self.knots[i], self.knots[i + 4]);
+        (a + 1, b - a - 1)
     }
 }
 
-/// Rolling history of one channel and its box sums; produces φ_t.
+/// Cubic B-spline on the five knots `t` at `x` (Cox–de Boor), 0 outside [t_0, t_4).
+fn cubic_bspline(t: &[f64; 5], x: f64) -> f64 {
+    let mut b = [0.0f64; 4];
+    for (i, v) in b.iter_mut().enumerate() {
+        *v = if t[i] <= x && x < t[i + 1] { 1.0 } else { 0.0 };
+    }
+    for k in 1..=3 {
+        for i in 0..4 - k {
+            let left = if t[i + k] > t[i] {
+                (x - t[i]) / (t[i + k] - t[i]) * b[i]
+            } else {
+                0.0
+            };
+            let right = if t[i + k + 1] > t[i + 1] {
+                (t[i + k + 1] - x) / (t[i + k + 1] - t[i + 1]) * b[i + 1]
+            } else {
+                0.0
+            };
+            b[i] = left + right;
+        }
+    }
+    b[0]
+}
+
+/// Rolling history of one channel and the kernels' weights; produces φ_t.
 #[derive(Debug, Clone)]
 pub struct Regressors {
     layout: Layout,
-    /// z relative to the first sample (keeps the sums small on an unwrapped heading).
-    hist: Box<[f64; MAX_SPAN]>,
+    /// z relative to the first sample (keeps the values small on an unwrapped heading),
+    /// written twice (at i and i + MAX_SPAN) so every window is one contiguous slice.
+    hist: Box<[f64; 2 * MAX_SPAN]>,
     origin: Option<f64>,
     /// Samples pushed so far.
     count: u64,
-    sums: [f64; MAX_REGRESSORS],
-    /// Next box to re-sum exactly.
-    refresh: usize,
+    /// Normalised weights of every kernel, each stored from its deepest lag to its
+    /// shallowest (the order of the history slice), concatenated.
+    weights: Box<[f64; MAX_TAPS]>,
+    offset: [usize; MAX_REGRESSORS],
 }
 
 impl Regressors {
     pub fn new(layout: Layout) -> Self {
+        let mut weights = Box::new([0.0; MAX_TAPS]);
+        let mut offset = [0; MAX_REGRESSORS];
+        let mut at = 0;
+        for (i, off) in offset.iter_mut().enumerate().take(layout.kernels) {
+            let (first, len) = layout.window(i);
+            let t: [f64; 5] = std::array::from_fn(|k| layout.knots[i + k] as f64);
+            *off = at;
+            let w = &mut weights[at..at + len];
+            for (r, x) in w.iter_mut().enumerate() {
+                // Reversed: index 0 is the deepest lag first + len − 1.
+                *x = cubic_bspline(&t, (first + len - 1 - r) as f64);
+            }
+            let sum: f64 = w.iter().sum();
+            if sum > 0.0 {
+                w.iter_mut().for_each(|x| *x /= sum);
+            }
+            at += len;
+        }
         Regressors {
             layout,
-            hist: Box::new([0.0; MAX_SPAN]),
+            hist: Box::new([0.0; 2 * MAX_SPAN]),
             origin: None,
             count: 0,
-            sums: [0.0; MAX_REGRESSORS],
-            refresh: 0,
+            weights,
+            offset,
         }
     }
 
@@ -91,38 +152,26 @@ impl Regressors {
         &self.layout
     }
 
+    /// Index in `hist` (upper copy) of the value at lag k (0 = newest).
+    #[inline]
+    fn index(&self, k: usize) -> usize {
+        (self.count as usize + MAX_SPAN - 1) % MAX_SPAN + MAX_SPAN - k
+    }
+
     /// Value at lag `k` (0 = newest), relative to the origin.
     #[inline]
     fn lag(&self, k: usize) -> f64 {
-        let i = (self.count as usize + MAX_SPAN - 1 - k) % MAX_SPAN;
-        self.hist[i]
+        self.hist[self.index(k)]
     }
 
     /// Appends a (finite, unwrapped) sample.
     pub fn push(&mut self, z: f64) {
         let o = *self.origin.get_or_insert(z);
         let v = z - o;
-        self.hist[self.count as usize % MAX_SPAN] = v;
+        let i = self.count as usize % MAX_SPAN;
+        self.hist[i] = v;
+        self.hist[i + MAX_SPAN] = v;
         self.count += 1;
-        let l = &self.layout;
-        for j in 0..l.boxes {
-            let a = l.box_start[j];
-            let w = l.box_width[j];
-            // The box [a, a+w) gains lag a and loses lag a+w.
-            if self.count as usize > a {
-                self.sums[j] += self.lag(a);
-            }
-            if self.count as usize > a + w {
-                self.sums[j] -= self.lag(a + w);
-            }
-        }
-        if l.boxes > 0 {
-            let j = self.refresh % l.boxes;
-            self.refresh = self.refresh.wrapping_add(1);
-            let (a, w) = (l.box_start[j], l.box_width[j]);
-            let have = (self.count as usize).min(a + w);
-            self.sums[j] = (a..have).map(|k| self.lag(k)).sum();
-        }
     }
 
     /// True once every regressor is defined.
@@ -145,6 +194,15 @@ impl Regressors {
         self.origin.unwrap_or(0.0)
     }
 
+    /// Kernel i's weighted mean K_i(t).
+    #[inline]
+    fn kernel_mean(&self, i: usize) -> f64 {
+        let (first, len) = self.layout.window(i);
+        let start = self.index(first + len - 1);
+        let w = &self.weights[self.offset[i]..self.offset[i] + len];
+        super::rls::dot(w, &self.hist[start..start + len])
+    }
+
     /// Writes φ_t into `phi[..n]`; only meaningful when [`Self::ready`].
     pub fn fill(&self, phi: &mut [f64]) {
         let l = &self.layout;
@@ -160,8 +218,8 @@ impl Regressors {
             phi[i] = z - self.lag(k);
             i += 1;
         }
-        for j in 0..l.boxes {
-            phi[i] = z - self.sums[j] / l.box_width[j] as f64;
+        for j in 0..l.kernels {
+            phi[i] = z - self.kernel_mean(j);
             i += 1;
         }
     }
@@ -172,35 +230,52 @@ mod tests {
     use super::*;
 
     #[test]
-    fn boxes_tile_the_span_and_match_direct_means() {
+    fn bspline_is_a_partition_of_unity_inside_the_knots() {
+        let t = [0.0, 1.0, 3.0, 4.0, 7.0, 9.0, 12.0, 13.0];
+        for x in [4.0, 4.2, 5.9, 6.99] {
+            let s: f64 = (0..4)
+                .map(|i| cubic_bspline(&std::array::from_fn(|k| t[i + k]), x))
+                .sum();
+            assert!((s - 1.0).abs() < 1e-12, "{x}: {s}");
+        }
+        let t5 = [0.0, 1.0, 3.0, 4.0, 7.0];
+        assert_eq!(cubic_bspline(&t5, -0.1), 0.0);
+        assert_eq!(cubic_bspline(&t5, 7.0), 0.0);
+    }
+
+    #[test]
+    fn kernels_match_direct_weighted_means() {
         let spec = DirectSpec::default_for(0.05, false, 1.0);
         let layout = Layout::new(&spec);
         assert!(layout.count() <= MAX_REGRESSORS);
-        let mut next = spec.dense;
-        for j in 0..layout.boxes {
-            assert_eq!(layout.box_start[j], next);
-            next += layout.box_width[j];
-        }
-        assert_eq!(layout.span, next);
+        assert!(layout.span <= MAX_SPAN);
         let mut r = Regressors::new(layout);
-        let series: Vec<f64> = (0..3000)
-            .map(|i| (i as f64 * 0.013).sin() * 3.0 + 10.0)
+        let series: Vec<f64> = (0..6000)
+            .map(|i| (i as f64 * 0.013).sin() * 3.0 + 10.0 + 0.001 * i as f64)
             .collect();
         let mut phi = [0.0; MAX_REGRESSORS];
+        let n = layout.count();
+        let mut checked = 0;
         for (t, &z) in series.iter().enumerate() {
             r.push(z);
             if r.ready() && t % 97 == 0 {
                 r.fill(&mut phi);
-                let n = layout.count();
-                for j in 0..layout.boxes {
-                    let (a, w) = (layout.box_start[j], layout.box_width[j]);
-                    let mean: f64 = (a..a + w).map(|k| series[t - k]).sum::<f64>() / w as f64;
-                    let want = series[t] - mean;
-                    let got = phi[n - layout.boxes + j];
-                    assert!((got - want).abs() < 1e-9, "box {j}: {got} vs {want}");
+                for j in 0..layout.kernels {
+                    let tk: [f64; 5] = std::array::from_fn(|k| layout.knots[j + k] as f64);
+                    let (mut num, mut den) = (0.0, 0.0);
+                    for lag in layout.knots[j]..=layout.knots[j + 4] {
+                        let b = cubic_bspline(&tk, lag as f64);
+                        num += b * series[t - lag];
+                        den += b;
+                    }
+                    let want = series[t] - num / den;
+                    let got = phi[n - layout.kernels + j];
+                    assert!((got - want).abs() < 1e-9, "kernel {j}: {got} vs {want}");
                 }
                 assert!((phi[2] - (series[t] - series[t - 1])).abs() < 1e-12);
+                checked += 1;
             }
         }
+        assert!(checked > 20);
     }
 }

@@ -34,12 +34,17 @@ pub struct DirectSpec {
     pub accel_window: usize,
     /// Dense differences z_t − z_{t−k}, k = 1..dense−1.
     pub dense: usize,
-    /// Width growth factor of the box averages beyond the dense part.
-    pub box_growth: f64,
-    /// Width of the first box, samples.
-    pub box_first: usize,
-    /// How far back the boxes reach, seconds.
+    /// First knot (lag, samples) of the spline kernels ([`super::regressors`]).
+    pub knot_start: usize,
+    /// First knot spacing, samples.
+    pub knot_first: usize,
+    /// Growth factor of the knot spacing.
+    pub knot_growth: f64,
+    /// How far back the kernels reach, seconds.
     pub span_s: f64,
+    /// Span of the short bank (a prefix of the regressors), seconds; equal to `span_s`
+    /// to run one bank only.
+    pub short_span_s: f64,
     /// RLS forgetting factor λ (time constant Δt/(1−λ)).
     pub forgetting: f64,
     /// Time constant of the residual-variance averages, seconds.
@@ -69,9 +74,11 @@ impl DirectSpec {
             rate_window,
             accel_window,
             dense: 8,
-            box_growth: 1.09,
-            box_first: 2,
-            span_s: 48.0,
+            knot_start: 5,
+            knot_first: 2,
+            knot_growth: 1.1,
+            span_s: 100.0,
+            short_span_s: 10.0,
             forgetting: 0.9995,
             residual_tau_s: 20.0,
             warmup_s: 30.0,
@@ -91,6 +98,14 @@ impl DirectSpec {
     /// Steps beyond the longest reported horizon that the stencils need.
     pub fn reach(&self) -> usize {
         super::stencil::reach(self.rate_window.max(self.accel_window))
+    }
+
+    /// Regressors of the short bank: those of the layout cut at `short_span_s` (a prefix
+    /// of the full layout's, which continues the same knots further).
+    pub fn short_regressors(&self) -> usize {
+        let mut short = *self;
+        short.span_s = self.short_span_s.min(self.span_s);
+        super::regressors::Layout::new(&short).count()
     }
 
     /// Span of the regressors in samples.
@@ -122,14 +137,17 @@ impl DirectSpec {
         if !(2..=16).contains(&self.dense) {
             return bad("dense", format!("{} is not in 2..=16", self.dense));
         }
-        if !(self.box_growth.is_finite() && self.box_growth >= 1.0 && self.box_growth <= 4.0) {
+        if !(self.knot_growth.is_finite() && self.knot_growth >= 1.0 && self.knot_growth <= 4.0) {
             return bad(
-                "box_growth",
-                format!("{} is not in [1, 4]", self.box_growth),
+                "knot_growth",
+                format!("{} is not in [1, 4]", self.knot_growth),
             );
         }
-        if self.box_first == 0 {
-            return bad("box_first", "must be at least 1".into());
+        if self.knot_first == 0 || self.knot_start == 0 {
+            return bad(
+                "knot_first",
+                "knots must start and be spaced at least 1 lag".into(),
+            );
         }
         if !(self.span_s.is_finite()
             && self.span_s > 0.0
@@ -159,6 +177,12 @@ impl DirectSpec {
             return bad(
                 "tolerance_deg",
                 format!("{} is not positive", self.tolerance_deg),
+            );
+        }
+        if !(self.short_span_s.is_finite() && self.short_span_s > 0.0) {
+            return bad(
+                "short_span_s",
+                format!("{} s is not a positive span", self.short_span_s),
             );
         }
         let n = super::regressors::Layout::new(self).count();

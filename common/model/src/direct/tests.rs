@@ -44,7 +44,8 @@ fn six_second_sine_half_second_ahead() {
         let p = ch.step(amp * (w * k as f64 * DT).sin())[0];
         preds.push(p);
     }
-    for k in 2000..n - l {
+    // From 120 s: the model is used once its 100 s kernels are filled (~108 s).
+    for k in 2400..n - l {
         let t = (k + l) as f64 * DT;
         let p = preds[k];
         assert_eq!(p.flags, 0, "warm, no fallback at {k}");
@@ -104,7 +105,7 @@ fn drifting_turning_heading_is_unbiased() {
         let z = (truth(k) + 0.005 * noise.normal()).rem_euclid(360.0);
         preds.push(ch.step(z)[1]);
     }
-    for k in 2000..n - 20 {
+    for k in 2400..n - 20 {
         assert!((0.0..360.0).contains(&preds[k].angle));
         // The onset of the turn is a change of regime: allow the 60 s adaptation.
         if (3980..5200).contains(&k) {
@@ -155,9 +156,9 @@ fn ar2_sea_near_exact_optimum() {
 
 /// The exact ARIMA(0,3,2) check with the paper's yaw estimates (θ1 = 1.5618,
 /// θ2 = −0.6046, σ_a = 0.18″), fed as a wrapped heading: the 0.5 s and 1.0 s errors
-/// against the exact √V(l) of eq. (17). Measured on this seed: 1.047 (0.5 s) and 1.090
-/// (1.0 s); the target is 1.05, so it is met at 0.5 s but not at 1.0 s. The
-/// bounds guard against regressions.
+/// against the exact √V(l) of eq. (17). The target is 1.05. Measured on this
+/// seed: 1.017 (0.5 s) and 1.031 (1.0 s); with the long bank alone 1.047 and 1.089 (the
+/// short bank's few coefficients win on this integrated, noise-free process).
 #[test]
 fn arima032_paper_yaw_against_exact_v() {
     let (th1, th2, sa) = (1.5618, -0.6046, 0.18 / 3600.0);
@@ -188,7 +189,7 @@ fn arima032_paper_yaw_against_exact_v() {
         preds.push([p[0].angle, p[1].angle]);
     }
     let start = 4000;
-    for (i, (&l, bound)) in steps.iter().zip([1.07, 1.12]).enumerate() {
+    for (i, (&l, bound)) in steps.iter().zip([1.05, 1.05]).enumerate() {
         let e: f64 = (start..n - l)
             .map(|k| wrap_pm180(preds[k][i] - zs[k + l]).powi(2))
             .sum::<f64>()
