@@ -229,7 +229,7 @@ fn direct_model_equals_any_channel_model_bit_for_bit() {
         .collect();
     let now = Instant::now();
     let (mut warm, mut modelled, mut rejected) = (0, 0, 0);
-    for k in 0..1500u64 {
+    for k in 0..2800u64 {
         let mut f = frame(k);
         if k == 900 {
             f.valid &= !1; // channel 0 invalid in this frame

@@ -79,7 +79,7 @@ impl DirectSpec {
             knot_growth: 1.1,
             span_s: 100.0,
             short_span_s: 10.0,
-            forgetting: 0.9995,
+            forgetting: 0.9998,
             residual_tau_s: 20.0,
             warmup_s: 30.0,
             tolerance_deg: 0.05,
