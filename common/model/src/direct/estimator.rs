@@ -2,7 +2,7 @@
 //! process runs it and publishes [`DirectParams`]).
 //!
 //! Per sample t: (1) record the out-of-sample prediction φ_tᵀβ_h of every horizon, made
-//! with parameters through t − 1 exactly as the forecaster makes it; (2) for every h
+//! with parameters through t − 1 as the forecaster makes it (up to rounding); (2) for every h
 //! whose target z_t − z_{t−h} just arrived, score the prediction made at t − h and update
 //! β_h ← β_h + g_{t−h}(y − φ_{t−h}ᵀβ_h) with the stored shared gain (exact RLS per
 //! horizon, see [`super::rls`]); (3) update the shared P with φ_t; (4) when the last
@@ -145,6 +145,8 @@ pub struct DirectEstimator {
     beta_long: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     beta_short: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     combine: [Combination; MAX_STEPS],
+    /// The long bank's weight in the published β, per horizon.
+    weight: [f64; MAX_STEPS],
     /// Ring over origins s (index s % RING): φ_s, g_s, z_s, out-of-sample predictions
     /// of every horizon, and the model's and the hold's errors.
     phi: Box<[[f64; MAX_REGRESSORS]; RING]>,
@@ -214,6 +216,7 @@ impl DirectEstimator {
             beta_long: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             beta_short: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             combine: [Combination::new((spec.dt / COMBINE_TAU_S).min(1.0)); MAX_STEPS],
+            weight: [1.0; MAX_STEPS],
             phi: Box::new([[0.0; MAX_REGRESSORS]; RING]),
             gain: Box::new([[0.0; MAX_REGRESSORS]; RING]),
             gain_short: Box::new([[0.0; MAX_REGRESSORS]; RING]),
@@ -296,9 +299,13 @@ impl DirectEstimator {
             self.regs.fill(&mut self.scratch);
             let (n, ns) = (self.n, self.n_short);
             for h in 0..self.steps {
-                self.pred[slot][h] = dot(&self.params.beta[h][..n], &self.scratch[..n]);
-                self.pred_long[slot][h] = dot(&self.beta_long[h][..n], &self.scratch[..n]);
-                self.pred_short[slot][h] = dot(&self.beta_short[h][..ns], &self.scratch[..ns]);
+                let pl = dot(&self.beta_long[h][..n], &self.scratch[..n]);
+                let ps = dot(&self.beta_short[h][..ns], &self.scratch[..ns]);
+                // = params.beta[h]·φ, the forecaster's prediction (up to rounding).
+                let w = self.weight[h];
+                self.pred[slot][h] = w * pl + (1.0 - w) * ps;
+                self.pred_long[slot][h] = pl;
+                self.pred_short[slot][h] = ps;
             }
         }
 
@@ -371,6 +378,7 @@ impl DirectEstimator {
         let (n, ns) = (self.n, self.n_short);
         for h in 0..self.steps {
             let w = self.combine[h].weight();
+            self.weight[h] = w;
             let (b, l, sh) = (
                 &mut self.params.beta[h],
                 &self.beta_long[h],

@@ -17,14 +17,17 @@
 //! estimation error): roll 1 s on the 20 s-period sea 1.198 → 1.041 × the limit, worst
 //! of four seas 1.198 → 1.049, with 54 regressors (docs/skill.md).
 //!
-//! The kernels are applied as FIR dot products over a doubled history ring (every
-//! window is one contiguous slice, so the loops vectorise): ≈ 7 700 multiply-adds per
-//! sample for the default span, exact, with no running sums to drift.
+//! Cost: a kernel is a cubic polynomial in the local lag u on each of its four knot
+//! segments, so K_i is a fixed combination of the segments' power moments
+//! P_{m,p} = Σ_u u^p z_{t−c_m−u} (p = 0..3), and each moment advances in O(1) per sample
+//! by the binomial shift u → u + 1 (one value enters at u = 0, one leaves at u = L_m).
+//! About 500 operations per sample instead of ≈ 7 700 for the kernels as FIR filters;
+//! one segment per sample is re-summed exactly so rounding never accumulates.
 
 use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN};
 
-/// Most kernel taps in total: each lag lies under at most four cubic splines.
-pub const MAX_TAPS: usize = 4 * MAX_SPAN;
+/// Most knot segments (kernels + 3).
+const MAX_SEGMENTS: usize = MAX_REGRESSORS + 3;
 
 /// Where each regressor looks: fixed for a spec, shared by estimator and forecaster.
 #[derive(Debug, Clone, Copy)]
@@ -71,10 +74,13 @@ impl Layout {
         1 + usize::from(self.level) + (self.dense - 1) + self.kernels
     }
 
-    /// Kernel i's taps: lags first..first + len.
-    fn window(&self, i: usize) -> (usize, usize) {
-        let (a, b) = (self.knots[i], self.knots[i + 4]);
-        (a + 1, b - a - 1)
+    /// Knot segments m = 0..segments, lags [c_m, c_{m+1}).
+    fn segments(&self) -> usize {
+        if self.kernels > 0 {
+            self.kernels + 3
+        } else {
+            0
+        }
     }
 }
 
@@ -102,49 +108,79 @@ fn cubic_bspline(t: &[f64; 5], x: f64) -> f64 {
     b[0]
 }
 
-/// Rolling history of one channel and the kernels' weights; produces φ_t.
+/// Coefficients a_p of the cubic that equals the spline with knots `t` on the segment
+/// starting at knot `t[k]` (x = t[k] + u), from its values at four points inside it.
+fn segment_cubic(t: &[f64; 5], k: usize) -> [f64; 4] {
+    let (a, len) = (t[k], t[k + 1] - t[k]);
+    let u: [f64; 4] = std::array::from_fn(|q| q as f64 * len / 4.0);
+    let mut m = [[0.0f64; 5]; 4];
+    for (q, row) in m.iter_mut().enumerate() {
+        for (p, x) in row.iter_mut().take(4).enumerate() {
+            *x = u[q].powi(p as i32);
+        }
+        row[4] = cubic_bspline(t, a + u[q]);
+    }
+    // Gaussian elimination with partial pivoting (distinct points: never singular).
+    for c in 0..4 {
+        let p = (c..4)
+            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+            .unwrap_or(c);
+        m.swap(c, p);
+        let pivot = m[c];
+        for row in m.iter_mut().skip(c + 1) {
+            let f = row[c] / pivot[c];
+            for (x, p) in row.iter_mut().zip(pivot.iter()).skip(c) {
+                *x -= f * p;
+            }
+        }
+    }
+    let mut x = [0.0; 4];
+    for r in (0..4).rev() {
+        let s: f64 = (r + 1..4).map(|k| m[r][k] * x[k]).sum();
+        x[r] = (m[r][4] - s) / m[r][r];
+    }
+    x
+}
+
+/// Rolling history of one channel and the kernels' segment moments; produces φ_t.
 #[derive(Debug, Clone)]
 pub struct Regressors {
     layout: Layout,
-    /// z relative to the first sample (keeps the values small on an unwrapped heading),
-    /// written twice (at i and i + MAX_SPAN) so every window is one contiguous slice.
-    hist: Box<[f64; 2 * MAX_SPAN]>,
+    /// z relative to the first sample (keeps the values small on an unwrapped heading).
+    hist: Box<[f64; MAX_SPAN]>,
     origin: Option<f64>,
     /// Samples pushed so far.
     count: u64,
-    /// Normalised weights of every kernel, each stored from its deepest lag to its
-    /// shallowest (the order of the history slice), concatenated.
-    weights: Box<[f64; MAX_TAPS]>,
-    offset: [usize; MAX_REGRESSORS],
+    /// P[m][p] = Σ_{u < L_m} u^p z_{t−c_m−u}.
+    moments: [[f64; 4]; MAX_SEGMENTS],
+    /// coef[i][k][p]: weight of P[i+k][p] in K_i (the spline's cubic on its k-th
+    /// segment, divided by the spline's sum over its integer lags).
+    coef: [[[f64; 4]; 4]; MAX_REGRESSORS],
+    /// Next segment to re-sum exactly.
+    refresh: usize,
 }
 
 impl Regressors {
     pub fn new(layout: Layout) -> Self {
-        let mut weights = Box::new([0.0; MAX_TAPS]);
-        let mut offset = [0; MAX_REGRESSORS];
-        let mut at = 0;
-        for (i, off) in offset.iter_mut().enumerate().take(layout.kernels) {
-            let (first, len) = layout.window(i);
+        let mut coef = [[[0.0; 4]; 4]; MAX_REGRESSORS];
+        for (i, c) in coef.iter_mut().enumerate().take(layout.kernels) {
             let t: [f64; 5] = std::array::from_fn(|k| layout.knots[i + k] as f64);
-            *off = at;
-            let w = &mut weights[at..at + len];
-            for (r, x) in w.iter_mut().enumerate() {
-                // Reversed: index 0 is the deepest lag first + len − 1.
-                *x = cubic_bspline(&t, (first + len - 1 - r) as f64);
+            let sum: f64 = (layout.knots[i]..layout.knots[i + 4])
+                .map(|j| cubic_bspline(&t, j as f64))
+                .sum();
+            let norm = if sum > 0.0 { 1.0 / sum } else { 0.0 };
+            for (k, ck) in c.iter_mut().enumerate() {
+                *ck = segment_cubic(&t, k).map(|a| a * norm);
             }
-            let sum: f64 = w.iter().sum();
-            if sum > 0.0 {
-                w.iter_mut().for_each(|x| *x /= sum);
-            }
-            at += len;
         }
         Regressors {
             layout,
-            hist: Box::new([0.0; 2 * MAX_SPAN]),
+            hist: Box::new([0.0; MAX_SPAN]),
             origin: None,
             count: 0,
-            weights,
-            offset,
+            moments: [[0.0; 4]; MAX_SEGMENTS],
+            coef,
+            refresh: 0,
         }
     }
 
@@ -152,26 +188,52 @@ impl Regressors {
         &self.layout
     }
 
-    /// Index in `hist` (upper copy) of the value at lag k (0 = newest).
-    #[inline]
-    fn index(&self, k: usize) -> usize {
-        (self.count as usize + MAX_SPAN - 1) % MAX_SPAN + MAX_SPAN - k
-    }
-
-    /// Value at lag `k` (0 = newest), relative to the origin.
+    /// Value at lag `k` (0 = newest, k < MAX_SPAN), relative to the origin; 0 before
+    /// the first sample at that lag.
     #[inline]
     fn lag(&self, k: usize) -> f64 {
-        self.hist[self.index(k)]
+        if k >= self.count as usize {
+            return 0.0;
+        }
+        self.hist[(self.count as usize - 1 - k) % MAX_SPAN]
     }
 
     /// Appends a (finite, unwrapped) sample.
     pub fn push(&mut self, z: f64) {
         let o = *self.origin.get_or_insert(z);
         let v = z - o;
-        let i = self.count as usize % MAX_SPAN;
-        self.hist[i] = v;
-        self.hist[i + MAX_SPAN] = v;
+        self.hist[self.count as usize % MAX_SPAN] = v;
         self.count += 1;
+        let segments = self.layout.segments();
+        for m in 0..segments {
+            let (c, len) = (
+                self.layout.knots[m],
+                self.layout.knots[m + 1] - self.layout.knots[m],
+            );
+            let (zin, zout) = (self.lag(c), self.lag(c + len));
+            let l = len as f64;
+            let [p0, p1, p2, p3] = self.moments[m];
+            self.moments[m] = [
+                p0 + zin - zout,
+                p1 + p0 - l * zout,
+                p2 + 2.0 * p1 + p0 - l * l * zout,
+                p3 + 3.0 * p2 + 3.0 * p1 + p0 - l * l * l * zout,
+            ];
+        }
+        if segments > 0 {
+            let m = self.refresh % segments;
+            self.refresh = self.refresh.wrapping_add(1);
+            let c = self.layout.knots[m];
+            let mut p = [0.0; 4];
+            for u in 0..self.layout.knots[m + 1] - c {
+                let (x, uf) = (self.lag(c + u), u as f64);
+                p[0] += x;
+                p[1] += uf * x;
+                p[2] += uf * uf * x;
+                p[3] += uf * uf * uf * x;
+            }
+            self.moments[m] = p;
+        }
     }
 
     /// True once every regressor is defined.
@@ -197,10 +259,11 @@ impl Regressors {
     /// Kernel i's weighted mean K_i(t).
     #[inline]
     fn kernel_mean(&self, i: usize) -> f64 {
-        let (first, len) = self.layout.window(i);
-        let start = self.index(first + len - 1);
-        let w = &self.weights[self.offset[i]..self.offset[i] + len];
-        super::rls::dot(w, &self.hist[start..start + len])
+        let mut k = 0.0;
+        for (c, p) in self.coef[i].iter().zip(&self.moments[i..i + 4]) {
+            k += c[0] * p[0] + c[1] * p[1] + c[2] * p[2] + c[3] * p[3];
+        }
+        k
     }
 
     /// Writes φ_t into `phi[..n]`; only meaningful when [`Self::ready`].
