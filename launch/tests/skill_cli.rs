@@ -39,10 +39,11 @@ fn num(r: &serde_json::Value, key: &str, i: Option<usize>) -> f64 {
     }
 }
 
-/// Skill and calibration bounds for every direct row of a run. Measured on these seeds
-/// (commit of this test): angle/limit ≤ 1.142, rate/limit ≤ 1.304, cov95 0.948–0.961,
-/// cov50 0.472–0.544; acceleration/limit at h ≥ 0.5 s ≤ 1.33 (calm def_mast at 1 s; it
-/// was 2.41 with five-point stencils, see docs/skill.md).
+/// Skill and calibration bounds for every direct row of a run: the targets.
+/// Measured on these seeds (300 s scored after 300 s, so a ratio may fall below 1 by
+/// sampling): angle/limit 0.95–1.083, rate/limit ≤ 1.109, acceleration/limit at
+/// h ≥ 0.5 s ≤ 1.084, cov95 0.939–0.952, cov50 0.487–0.519. (The skip must cover the
+/// ~110 s before the model is used and some learning after it.)
 fn check(
     v: &serde_json::Value,
     max_angle: f64,
@@ -80,9 +81,9 @@ fn moderate_sea_direct_model_near_the_limit_and_calibrated() {
         "--sea",
         "moderate",
         "--duration",
-        "420",
+        "600",
         "--skip",
-        "120",
+        "300",
         "--seed",
         "3",
         "--horizon",
@@ -90,7 +91,7 @@ fn moderate_sea_direct_model_near_the_limit_and_calibrated() {
         "--channel",
         "pitch,roll,def_bow",
     ]);
-    check(&v, 1.22, 1.40, 1.45, (0.93, 0.975), (0.45, 0.58));
+    check(&v, 1.15, 1.25, 1.5, (0.93, 0.97), (0.47, 0.53));
     // The paper baseline is always in the table, and is much worse.
     for (d, p) in rows(&v, "direct").iter().zip(rows(&v, "paper")) {
         assert_eq!(d["channel"], p["channel"]);
@@ -104,9 +105,9 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
         "--sea",
         "calm",
         "--duration",
-        "420",
+        "600",
         "--skip",
-        "120",
+        "300",
         "--seed",
         "5",
         "--horizon",
@@ -116,11 +117,11 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
         "--model",
         "direct",
     ]);
-    check(&v, 1.22, 1.40, 1.45, (0.93, 0.975), (0.45, 0.58));
+    check(&v, 1.15, 1.25, 1.5, (0.93, 0.97), (0.47, 0.53));
 }
 
 /// A heading against its own limit (the best linear predictor from its noisy increments,
-/// drift included). Measured (seed 3): angle/limit 1.034/1.056, rate/limit 1.067/1.083 at
+/// drift included). Measured (seed 3): angle/limit 1.020/1.033, rate/limit 1.034/1.048 at
 /// 0.5/1.0 s. The lower bound checks the limit is one: no predictor beats it beyond the
 /// sampling error of a 300 s window.
 #[test]
@@ -129,9 +130,9 @@ fn heading_near_its_increment_limit_and_calibrated() {
         "--sea",
         "moderate",
         "--duration",
-        "420",
+        "600",
         "--skip",
-        "120",
+        "300",
         "--seed",
         "3",
         "--horizon",
@@ -141,7 +142,7 @@ fn heading_near_its_increment_limit_and_calibrated() {
         "--model",
         "direct",
     ]);
-    check(&v, 1.15, 1.25, 1.45, (0.93, 0.975), (0.45, 0.58));
+    check(&v, 1.15, 1.25, 1.5, (0.93, 0.97), (0.47, 0.53));
     for r in rows(&v, "direct") {
         let a = num(r, "ratio", Some(0));
         assert!(
@@ -153,7 +154,7 @@ fn heading_near_its_increment_limit_and_calibrated() {
 }
 
 /// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 200 s; the window 120–180 s
-/// after the change. Measured: angle/limit pitch 1.13/1.23, roll 1.28/1.49 (0.5/1.0 s) —
+/// after the change. Measured: angle/limit pitch 1.17/1.34, roll 1.30/1.53 (0.5/1.0 s) —
 /// the 1.2× within 60 s is not met (docs/skill.md); these bounds catch a
 /// regression of the change detection or the forgetting.
 #[test]

@@ -39,6 +39,9 @@ const FALLBACK_RATIO: f64 = 2.0;
 const CHANGE_RATIO: f64 = 4.0;
 const CHANGE_HOLD_S: f64 = 20.0;
 const CHANGE_FORGETTING_TAU_S: f64 = 10.0;
+/// After the long bank's restart (see [`DirectEstimator::detect_change`]), the short bank
+/// alone is published for this long, then the combination weights take over.
+const RELEARN_S: f64 = 30.0;
 /// Seconds of model predictions before the model's error statistics start.
 const SETTLE_S: f64 = 10.0;
 /// Memory (seconds) of the error moments that weigh the long and the short bank.
@@ -172,6 +175,13 @@ pub struct DirectEstimator {
     quick_hold: Ewma,
     /// Samples left of fast forgetting after a detected change.
     change_left: u64,
+    /// Samples left during which the long bank is frozen after a change (its kernels
+    /// still reach back to the old sea), then the samples of its relearning during
+    /// which only the short bank is published.
+    quarantine_left: u64,
+    relearn_left: u64,
+    /// First origin whose stored long-bank gain belongs to the current long bank.
+    long_from: u64,
     d3: [f64; 4],
     params: DirectParams,
     counters: DirectCounters,
@@ -237,6 +247,9 @@ impl DirectEstimator {
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             quick_hold: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             change_left: 0,
+            quarantine_left: 0,
+            relearn_left: 0,
+            long_from: 0,
             d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
@@ -331,7 +344,9 @@ impl DirectEstimator {
             }
             self.combine[h - 1].push(y - self.pred_long[s][h - 1], y - self.pred_short[s][h - 1]);
             let phi = &self.phi[s];
-            finite &= rls_step(&mut self.beta_long[h - 1][..self.n], phi, &self.gain[s], y);
+            if self.quarantine_left == 0 && t - h as u64 >= self.long_from {
+                finite &= rls_step(&mut self.beta_long[h - 1][..self.n], phi, &self.gain[s], y);
+            }
             let ns = self.n_short;
             finite &= rls_step(
                 &mut self.beta_short[h - 1][..ns],
@@ -345,9 +360,11 @@ impl DirectEstimator {
         // (3) shared gain for origin t.
         if ready {
             self.phi[slot] = self.scratch;
-            finite &= self
-                .rls
-                .update(&self.scratch[..self.n], &mut self.gain[slot]);
+            if self.quarantine_left == 0 {
+                finite &= self
+                    .rls
+                    .update(&self.scratch[..self.n], &mut self.gain[slot]);
+            }
             finite &= self
                 .rls_short
                 .update(&self.scratch[..self.n_short], &mut self.gain_short[slot]);
@@ -376,8 +393,13 @@ impl DirectEstimator {
     /// have coefficient 0).
     fn publish_beta(&mut self) {
         let (n, ns) = (self.n, self.n_short);
+        let short_only = self.quarantine_left > 0 || self.relearn_left > 0;
         for h in 0..self.steps {
-            let w = self.combine[h].weight();
+            let w = if short_only {
+                0.0
+            } else {
+                self.combine[h].weight()
+            };
             self.weight[h] = w;
             let (b, l, sh) = (
                 &mut self.params.beta[h],
@@ -431,6 +453,7 @@ impl DirectEstimator {
             );
             self.rls.reset();
             self.rls_short.reset();
+            (self.quarantine_left, self.relearn_left, self.long_from) = (0, 0, self.t);
             for b in self
                 .params
                 .beta
@@ -489,8 +512,34 @@ impl DirectEstimator {
     }
 
     /// Variable forgetting after a change of sea state (see CHANGE_RATIO).
+    ///
+    /// Why the long bank is frozen and restarted rather than made to forget fast: for a
+    /// span (100 s) after the change its kernels mix the old sea's past with the new
+    /// sea's present, so every sample of that time is inconsistent data; fitted with any
+    /// weight, they kept the long bank 1.5× off the limit 350 s after a change of Hs
+    /// alone (measured). The short bank's span (10 s) is clean after its spell of fast
+    /// forgetting; it alone is published until the long bank, restarted on clean data,
+    /// has had RELEARN_S, then the combination weights decide.
     fn detect_change(&mut self, quick: f64, slow: f64) {
-        if self.t < self.settle {
+        self.relearn_left = self.relearn_left.saturating_sub(1);
+        if self.quarantine_left > 0 {
+            self.quarantine_left -= 1;
+            if self.quarantine_left == 0 {
+                self.rls.reset();
+                for b in self.beta_long.iter_mut() {
+                    b.fill(0.0);
+                }
+                for c in self.combine.iter_mut() {
+                    *c = Combination::new(c.s11.alpha);
+                }
+                self.long_from = self.t;
+                self.relearn_left = (RELEARN_S / self.spec.dt) as u64;
+            }
+        }
+        // The 20 s statistics restart when the model settles: compare against them only
+        // once they hold a full time constant.
+        let ready = self.settle + (self.spec.residual_tau_s / self.spec.dt) as u64;
+        if self.t < ready {
             return;
         }
         if quick > CHANGE_RATIO * slow && self.change_left == 0 {
@@ -501,9 +550,13 @@ impl DirectEstimator {
             );
             self.change_left = (CHANGE_HOLD_S / self.spec.dt) as u64;
             let fast = 1.0 - self.spec.dt / CHANGE_FORGETTING_TAU_S;
-            self.rls.set_forgetting(fast.min(self.spec.forgetting));
             self.rls_short
                 .set_forgetting(fast.min(self.spec.forgetting));
+            if self.n_short < self.n {
+                self.quarantine_left = self.layout.span as u64;
+            } else {
+                self.rls.set_forgetting(fast.min(self.spec.forgetting));
+            }
         } else if self.change_left > 0 {
             self.change_left -= 1;
             if self.change_left == 0 {
