@@ -5,7 +5,10 @@
 # the CPU of every service (utime + stime from /proc/<pid>/stat, sampled after a settle
 # period and again DURATION seconds later, so start-up is excluded too).
 #
-#   launch/measure-latency.sh [DURATION_S=60] [SETTLE_S=35] [CONFIG.toml]
+#   launch/measure-latency.sh [DURATION_S=60] [SETTLE_S=120] [CONFIG.toml]
+#
+# The default settle covers the direct model's start: it predicts with its hold until its
+# 100 s kernels are filled (~110 s), so an earlier window would time the hold.
 #
 # It also prints the services' exit logs: the pointing service's per-hop breakdown
 # (source -> ingest -> predictor -> pointing, from the Stamps chain) and the predictor's
@@ -19,7 +22,7 @@
 # at start and end: on a shared machine the figures depend on it.
 set -euo pipefail
 DURATION=${1:-60}
-SETTLE=${2:-35}
+SETTLE=${2:-120}
 CONFIG=()
 [ -n "${3:-}" ] && CONFIG=(--config "$3")
 BIN=${SWELLCAST_BIN_DIR:-${CARGO_TARGET_DIR:-$(dirname "$0")/../target}/release}

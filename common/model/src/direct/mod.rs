@@ -32,6 +32,7 @@ pub mod forecast;
 pub mod params;
 pub mod regressors;
 pub mod rls;
+mod solve;
 pub mod spec;
 pub mod stencil;
 #[cfg(test)]

@@ -120,26 +120,7 @@ fn segment_cubic(t: &[f64; 5], k: usize) -> [f64; 4] {
         }
         row[4] = cubic_bspline(t, a + u[q]);
     }
-    // Gaussian elimination with partial pivoting (distinct points: never singular).
-    for c in 0..4 {
-        let p = (c..4)
-            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
-            .unwrap_or(c);
-        m.swap(c, p);
-        let pivot = m[c];
-        for row in m.iter_mut().skip(c + 1) {
-            let f = row[c] / pivot[c];
-            for (x, p) in row.iter_mut().zip(pivot.iter()).skip(c) {
-                *x -= f * p;
-            }
-        }
-    }
-    let mut x = [0.0; 4];
-    for r in (0..4).rev() {
-        let s: f64 = (r + 1..4).map(|k| m[r][k] * x[k]).sum();
-        x[r] = (m[r][4] - s) / m[r][r];
-    }
-    x
+    super::solve::augmented(m)
 }
 
 /// Rolling history of one channel and the kernels' segment moments; produces φ_t.

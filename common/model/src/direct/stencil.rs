@@ -99,7 +99,7 @@ fn taps(h: usize, w: usize, dt: f64, deriv: usize) -> Taps {
         }
         row[DEGREE + 1] = if p == deriv { 1.0 } else { 0.0 };
     }
-    let c = solve(a);
+    let c = super::solve::augmented(a);
     let fact = (1..=deriv).product::<usize>() as f64;
     let scale = fact / (w as f64 * dt).powi(deriv as i32);
     let mut t = Taps {
@@ -114,31 +114,6 @@ fn taps(h: usize, w: usize, dt: f64, deriv: usize) -> Taps {
                 .sum::<f64>();
     }
     t
-}
-
-/// Gaussian elimination with partial pivoting on the augmented normal equations (the
-/// Gram matrix of 2w + 1 ≥ 5 distinct points is positive definite).
-fn solve(mut a: [[f64; DEGREE + 2]; DEGREE + 1]) -> [f64; DEGREE + 1] {
-    const N: usize = DEGREE + 1;
-    for c in 0..N {
-        let p = (c..N)
-            .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
-            .unwrap_or(c);
-        a.swap(c, p);
-        let pivot = a[c];
-        for row in a.iter_mut().skip(c + 1) {
-            let f = row[c] / pivot[c];
-            for (x, p) in row.iter_mut().zip(pivot.iter()).skip(c) {
-                *x -= f * p;
-            }
-        }
-    }
-    let mut x = [0.0; N];
-    for r in (0..N).rev() {
-        let s: f64 = (r + 1..N).map(|k| a[r][k] * x[k]).sum();
-        x[r] = (a[r][N] - s) / a[r][r];
-    }
-    x
 }
 
 /// Σ w·path(m) over the taps.
