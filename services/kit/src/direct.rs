@@ -134,7 +134,7 @@ mod tests {
     fn trained() -> DirectParams {
         let spec = DirectSpec::default_for(0.05, false, 1.0);
         let mut est = DirectEstimator::new(&spec).expect("spec");
-        for k in 0..1500 {
+        for k in 0..2500 {
             let t = k as f64 * 0.05;
             est.update(3.0 * (t * std::f64::consts::TAU / 7.0).sin() + 0.01 * (t * 13.0).cos());
         }
