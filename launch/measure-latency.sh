@@ -5,10 +5,11 @@
 # the CPU of every service (utime + stime from /proc/<pid>/stat, sampled after a settle
 # period and again DURATION seconds later, so start-up is excluded too).
 #
-#   launch/measure-latency.sh [DURATION_S=60] [SETTLE_S=120] [CONFIG.toml]
+#   launch/measure-latency.sh [DURATION_S=60] [SETTLE_S=150] [CONFIG.toml]
 #
-# The default settle covers the direct model's start: it predicts with its hold until its
-# 100 s kernels are filled (~110 s), so an earlier window would time the hold.
+# The default settle covers the direct model's start: its long bank joins once its
+# 100 s kernels are filled and it has learnt 30 s (~126 s); an earlier window would time
+# the short bank alone.
 #
 # It also prints the services' exit logs: the pointing service's per-hop breakdown
 # (source -> ingest -> predictor -> pointing, from the Stamps chain) and the predictor's
@@ -22,7 +23,7 @@
 # at start and end: on a shared machine the figures depend on it.
 set -euo pipefail
 DURATION=${1:-60}
-SETTLE=${2:-120}
+SETTLE=${2:-150}
 CONFIG=()
 [ -n "${3:-}" ] && CONFIG=(--config "$3")
 BIN=${SWELLCAST_BIN_DIR:-${CARGO_TARGET_DIR:-$(dirname "$0")/../target}/release}

@@ -7,7 +7,7 @@ use swellcast_wire::topics::{HEARTBEAT, HEARTBEAT_QOS};
 use swellcast_wire::{Flow, Heartbeat, Role};
 
 const ROWS: usize = 1200; // 60 s at 20 Hz: 40 s of rows after the paper's 20 s warm-up
-const DIRECT_ROWS: usize = 2800; // 140 s: the direct model past its warm-up and fallback
+const DIRECT_ROWS: usize = 2800; // 140 s: every phase of the direct model's start
 
 fn same_bytes(a: &std::path::Path, b: &std::path::Path) {
     let (x, y) = (
@@ -44,9 +44,8 @@ fn replay_twice_equals_offline(model: Model, rows: usize) {
     }
 }
 
-/// The default model (direct, issue 5): 140 s, so the rows cover its warm-up hold
-/// (30 s), its fallback until the regressors' 100 s span has settled (~110 s) and the
-/// model.
+/// The default model (direct, issue 5): 140 s, so the rows cover its hold (~22 s), its
+/// warm-up flag (30 s), the short bank alone and the long bank joining (~126 s).
 #[test]
 fn csv_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
     replay_twice_equals_offline(Model::Default, DIRECT_ROWS);

@@ -145,6 +145,9 @@ pub struct DirectEstimator {
     /// β over φ and the forecaster does not know there are two banks.
     rls_short: SharedGain,
     n_short: usize,
+    /// Samples the short bank's regressors need: the model is used from then on (the
+    /// long bank joins once its kernels are filled, as after a change).
+    short_span: usize,
     beta_long: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     beta_short: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     combine: [Combination; MAX_STEPS],
@@ -187,7 +190,7 @@ pub struct DirectEstimator {
     counters: DirectCounters,
     /// Samples flagged WARMING_UP (the spec's warm-up, ≤ 60 s; 30 s by default).
     warmup: u64,
-    /// Sample at which the model may first be used: the regressors' span, the longest
+    /// Sample at which the model may first be used: the short bank's span, the longest
     /// horizon and SETTLE_S of RLS convergence. Until then the hold is used (FALLBACK).
     settle: u64,
     t: u64,
@@ -223,6 +226,7 @@ impl DirectEstimator {
             rls: SharedGain::new(n, spec.forgetting, 1e4),
             rls_short: SharedGain::new(n_short, spec.forgetting, 1e4),
             n_short,
+            short_span: spec.short_span_samples(),
             beta_long: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             beta_short: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             combine: [Combination::new((spec.dt / COMBINE_TAU_S).min(1.0)); MAX_STEPS],
@@ -247,14 +251,17 @@ impl DirectEstimator {
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             quick_hold: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             change_left: 0,
-            quarantine_left: 0,
+            // At start-up the long bank waits for its kernels exactly as after a change.
+            quarantine_left: if n_short < n { layout.span as u64 } else { 0 },
             relearn_left: 0,
             long_from: 0,
             d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
             warmup: warm,
-            settle: layout.span as u64 + spec.steps as u64 + (SETTLE_S / spec.dt) as u64,
+            settle: spec.short_span_samples() as u64
+                + spec.steps as u64
+                + (SETTLE_S / spec.dt) as u64,
             t: 0,
             scratch: [0.0; MAX_REGRESSORS],
         })
@@ -307,7 +314,7 @@ impl DirectEstimator {
         self.noise_update(zr);
 
         // (1) out-of-sample predictions of origin t with β through t − 1.
-        let ready = self.regs.ready();
+        let ready = self.regs.filled(self.short_span);
         if ready {
             self.regs.fill(&mut self.scratch);
             let (n, ns) = (self.n, self.n_short);

@@ -51,6 +51,9 @@ pub struct DirectForecaster {
     path: [f64; MAX_STEPS + 1],
     rejected: u64,
     stencils: Box<Stencils>,
+    /// Samples before φ's short-bank prefix is defined (the estimator publishes only that
+    /// bank until the long kernels are filled, so the forecaster may predict from then).
+    short_span: usize,
 }
 
 impl DirectForecaster {
@@ -82,6 +85,7 @@ impl DirectForecaster {
                 spec.accel_window,
                 spec.dt,
             )),
+            short_span: spec.short_span_samples(),
         };
         let max = spec.steps - spec.reach();
         for (i, &h) in horizons_s.iter().enumerate() {
@@ -139,7 +143,7 @@ impl DirectForecaster {
             z_deg
         };
         self.regs.push(z);
-        let ready = self.regs.ready() && params.n as usize == self.n;
+        let ready = self.regs.filled(self.short_span) && params.n as usize == self.n;
         if ready {
             self.regs.fill(&mut self.phi);
         }

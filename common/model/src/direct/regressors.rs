@@ -219,7 +219,14 @@ impl Regressors {
 
     /// True once every regressor is defined.
     pub fn ready(&self) -> bool {
-        self.count as usize >= self.layout.span
+        self.filled(self.layout.span)
+    }
+
+    /// True once the regressors reaching back fewer than `span` samples are defined (the
+    /// short bank's prefix of φ; the deeper kernels are finite but partial until
+    /// [`Self::ready`]).
+    pub fn filled(&self, span: usize) -> bool {
+        self.count as usize >= span
     }
 
     /// Samples pushed so far.

@@ -103,9 +103,18 @@ impl DirectSpec {
     /// Regressors of the short bank: those of the layout cut at `short_span_s` (a prefix
     /// of the full layout's, which continues the same knots further).
     pub fn short_regressors(&self) -> usize {
+        self.short_layout().count()
+    }
+
+    /// Samples of history the short bank needs (its deepest lag + 1).
+    pub fn short_span_samples(&self) -> usize {
+        self.short_layout().span
+    }
+
+    fn short_layout(&self) -> super::regressors::Layout {
         let mut short = *self;
         short.span_s = self.short_span_s.min(self.span_s);
-        super::regressors::Layout::new(&short).count()
+        super::regressors::Layout::new(&short)
     }
 
     /// Span of the regressors in samples.
