@@ -45,7 +45,7 @@ const RELEARN_S: f64 = 30.0;
 /// Seconds of model predictions before the model's error statistics start.
 const SETTLE_S: f64 = 10.0;
 /// Memory (seconds) of the error moments that weigh the long and the short bank.
-const COMBINE_TAU_S: f64 = 60.0;
+const COMBINE_TAU_S: f64 = 30.0;
 
 /// Out-of-sample error moments of the two banks at one horizon, and the convex weight
 /// of the long bank that minimises the combined error variance (Bates–Granger):

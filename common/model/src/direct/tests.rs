@@ -157,7 +157,7 @@ fn ar2_sea_near_exact_optimum() {
 /// The exact ARIMA(0,3,2) check with the paper's yaw estimates (θ1 = 1.5618,
 /// θ2 = −0.6046, σ_a = 0.18″), fed as a wrapped heading: the 0.5 s and 1.0 s errors
 /// against the exact √V(l) of eq. (17). The target is 1.05. Measured on this
-/// seed: 1.030 (0.5 s) and 1.038 (1.0 s); with one bank of 48 s box means 1.047 and
+/// seed: 1.019 (0.5 s) and 1.030 (1.0 s); with one bank of 48 s box means 1.047 and
 /// 1.089 (the short bank's few coefficients win on this integrated, noise-free process).
 #[test]
 fn arima032_paper_yaw_against_exact_v() {
