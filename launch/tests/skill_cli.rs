@@ -41,8 +41,8 @@ fn num(r: &serde_json::Value, key: &str, i: Option<usize>) -> f64 {
 
 /// Skill and calibration bounds for every direct row of a run: the targets.
 /// Measured on these seeds (300 s scored after 300 s, so a ratio may fall below 1 by
-/// sampling): angle/limit 0.95–1.083, rate/limit ≤ 1.109, acceleration/limit at
-/// h ≥ 0.5 s ≤ 1.084, cov95 0.939–0.952, cov50 0.487–0.519. (The skip must cover the
+/// sampling): angle/limit 0.95–1.078, rate/limit ≤ 1.104, acceleration/limit at
+/// h ≥ 0.5 s ≤ 1.082, cov95 0.939–0.953, cov50 0.486–0.521. (The skip must cover the
 /// ~110 s before the model is used and some learning after it.)
 fn check(
     v: &serde_json::Value,
@@ -121,7 +121,7 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
 }
 
 /// A heading against its own limit (the best linear predictor from its noisy increments,
-/// drift included). Measured (seed 3): angle/limit 1.020/1.033, rate/limit 1.034/1.048 at
+/// drift included). Measured (seed 3): angle/limit 1.019/1.031, rate/limit 1.031/1.047 at
 /// 0.5/1.0 s. The lower bound checks the limit is one: no predictor beats it beyond the
 /// sampling error of a 300 s window.
 #[test]
@@ -154,7 +154,7 @@ fn heading_near_its_increment_limit_and_calibrated() {
 }
 
 /// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 200 s; the window 120–180 s
-/// after the change. Measured: angle/limit pitch 1.17/1.34, roll 1.30/1.53 (0.5/1.0 s) —
+/// after the change. Measured: angle/limit pitch 1.14/1.28, roll 1.28/1.51 (0.5/1.0 s) —
 /// the 1.2× within 60 s is not met (docs/skill.md); these bounds catch a
 /// regression of the change detection or the forgetting.
 #[test]
