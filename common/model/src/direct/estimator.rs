@@ -1,14 +1,20 @@
 //! [`DirectEstimator`]: the estimator half of the direct model (the pipeline's estimator
 //! process runs it and publishes [`DirectParams`]).
 //!
-//! Per sample t: (1) record the out-of-sample prediction φ_tᵀβ_h of every horizon, made
-//! with parameters through t − 1 as the forecaster makes it (up to rounding); (2) for every h
-//! whose target z_t − z_{t−h} just arrived, score the prediction made at t − h and update
-//! β_h ← β_h + g_{t−h}(y − φ_{t−h}ᵀβ_h) with the stored shared gain (exact RLS per
-//! horizon, see [`super::rls`]); (3) update the shared P with φ_t; (4) when the last
-//! horizon of origin t − H is scored, update the rate and acceleration error variances
-//! from the derivatives (local quartic fits, [`super::stencil`]) of that origin's error
-//! path.
+//! Two banks of coefficients run side by side: the long bank over every regressor and
+//! the short bank over the prefix of φ that spans 10 s; the published β is their
+//! per-horizon convex combination ([`Combination`]).
+//!
+//! Per sample t: (1) record the out-of-sample predictions of every horizon by both banks
+//! and their combination, made with parameters through t − 1 as the forecaster makes
+//! them (up to rounding); (2) for every h whose target z_t − z_{t−h} just arrived, score
+//! the predictions made at t − h and update each bank's β_h ← β_h + g_{t−h}(y −
+//! φ_{t−h}ᵀβ_h) with its stored shared gain (exact RLS per horizon, see [`super::rls`]),
+//! then publish the combination; (3) update each bank's shared P with φ_t; (4) when the
+//! last horizon of origin t − H is scored, update the rate and acceleration error
+//! variances from the derivatives (local quartic fits, [`super::stencil`]) of that
+//! origin's error path. After a change of sea state (and at start-up) the long bank waits
+//! for its kernels to hold only the current sea ([`DirectEstimator::detect_change`]).
 //!
 //! Limits are honest: the variances are exponentially weighted means of a-priori errors,
 //! minus the white sensor noise that the measured target contains (noise variance
