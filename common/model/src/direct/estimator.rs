@@ -3,7 +3,7 @@
 //!
 //! Two banks of coefficients run side by side: the long bank over every regressor and
 //! the short bank over the prefix of φ that spans 10 s; the published β is their
-//! per-horizon convex combination ([`Combination`]).
+//! per-horizon convex combination (Bates–Granger weights, `Combination`).
 //!
 //! Per sample t: (1) record the out-of-sample predictions of every horizon by both banks
 //! and their combination, made with parameters through t − 1 as the forecaster makes
@@ -14,7 +14,7 @@
 //! last horizon of origin t − H is scored, update the rate and acceleration error
 //! variances from the derivatives (local quartic fits, [`super::stencil`]) of that
 //! origin's error path. After a change of sea state (and at start-up) the long bank waits
-//! for its kernels to hold only the current sea ([`DirectEstimator::detect_change`]).
+//! for its kernels to hold only the current sea (`DirectEstimator::detect_change`).
 //!
 //! Limits are honest: the variances are exponentially weighted means of a-priori errors,
 //! minus the white sensor noise that the measured target contains (noise variance
