@@ -122,7 +122,7 @@ pub fn apply(t: &Taps, path: impl Fn(usize) -> f64) -> f64 {
     t.iter().map(|(m, w)| w * path(m)).sum()
 }
 
-/// Σ w·path[m] over the taps, the path given as a slice indexed by step.
+/// Σ w·`path[m]` over the taps, the path given as a slice indexed by step.
 #[inline]
 pub fn apply_slice(t: &Taps, path: &[f64]) -> f64 {
     t.w[..t.len]
