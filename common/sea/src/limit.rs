@@ -103,48 +103,96 @@ pub fn prediction_limit_with_past(
     };
     let rhs: [Vec<f64>; 3] = [0, 1, 2].map(|m| at_horizon.iter().map(|r| r[m]).collect());
     let r: Vec<f64> = at_lags.iter().map(|r| r[0]).collect();
-    let solve = |eps: f64| levinson_quadratic_forms(&r, noise + eps * var0, &rhs, smooth);
-    let (eps, forms) = match solve(0.0) {
-        Ok(f) => (0.0, f),
-        Err(()) => {
-            let mut eps = 1e-14;
-            loop {
-                if let Ok(f) = solve(eps) {
-                    break (eps, f);
-                }
-                eps *= 10.0;
-                if eps > 1e-4 {
-                    return Err(SeaError::NotPositiveDefinite {
-                        key: format!("channel[{channel}].correlation"),
-                        message: "the Toeplitz matrix of the samples stays singular".into(),
-                    });
-                }
-            }
-        }
+    let problem = ToeplitzProblem {
+        gamma: &r,
+        white: noise,
+        rhs: &rhs,
+        targets,
+        smooth,
     };
-    let rms = |m: usize, q: f64| (targets[m] - q).max(0.0).sqrt();
-    Ok(WienerLimit {
-        horizon_s,
-        angle_rms: rms(0, forms.full[0]),
-        rate_rms: if smooth {
-            rms(1, forms.full[1])
-        } else {
-            f64::NAN
-        },
-        accel_rms: if smooth {
-            rms(2, forms.full[2])
-        } else {
-            f64::NAN
-        },
-        past_samples: n,
-        angle_rms_half_past: rms(0, forms.half_angle),
-        correction: eps,
-    })
+    let (limit, _) = problem.limit(horizon_s, var0, || {
+        (
+            format!("channel[{channel}].correlation"),
+            "the Toeplitz matrix of the samples stays singular",
+        )
+    })?;
+    Ok(limit)
 }
 
-struct Forms {
-    full: [f64; 3],
-    half_angle: f64,
+/// A finite-past Wiener problem: Γ = toeplitz(γ) + white·I, the right-hand sides c_m of
+/// the angle, rate and acceleration targets (only the angle's when not `smooth`) and the
+/// targets' variances. Shared by the stationary and the heading limits.
+pub(crate) struct ToeplitzProblem<'a> {
+    pub gamma: &'a [f64],
+    pub white: f64,
+    pub rhs: &'a [Vec<f64>; 3],
+    pub targets: [f64; 3],
+    pub smooth: bool,
+}
+
+impl ToeplitzProblem<'_> {
+    /// The limit, with the smallest diagonal correction ε·`unit` (ε = 0, 1e-14, 1e-13, …,
+    /// 1e-4) that keeps Γ numerically positive definite; the error names `what()`'s key
+    /// and message when none does. Also returns the quadratic forms (and weights).
+    pub fn limit(
+        &self,
+        horizon_s: f64,
+        unit: f64,
+        what: impl FnOnce() -> (String, &'static str),
+    ) -> Result<(WienerLimit, Forms), SeaError> {
+        let solve = |eps: f64| self.forms(eps * unit);
+        let (eps, forms) = match solve(0.0) {
+            Ok(f) => (0.0, f),
+            Err(()) => {
+                let mut eps = 1e-14;
+                loop {
+                    if let Ok(f) = solve(eps) {
+                        break (eps, f);
+                    }
+                    eps *= 10.0;
+                    if eps > 1e-4 {
+                        let (key, message) = what();
+                        return Err(SeaError::NotPositiveDefinite {
+                            key,
+                            message: message.into(),
+                        });
+                    }
+                }
+            }
+        };
+        let rms = |m: usize, q: f64| (self.targets[m] - q).max(0.0).sqrt();
+        let derivative = |m: usize| {
+            if self.smooth {
+                rms(m, forms.full[m])
+            } else {
+                f64::NAN
+            }
+        };
+        let limit = WienerLimit {
+            horizon_s,
+            angle_rms: rms(0, forms.full[0]),
+            rate_rms: derivative(1),
+            accel_rms: derivative(2),
+            past_samples: self.gamma.len(),
+            angle_rms_half_past: rms(0, forms.half_angle),
+            correction: eps,
+        };
+        Ok((limit, forms))
+    }
+
+    /// The forms with `extra` added to the diagonal.
+    pub fn forms(&self, extra: f64) -> Result<Forms, ()> {
+        levinson_quadratic_forms(self.gamma, self.white + extra, self.rhs, self.smooth)
+    }
+}
+
+/// cᵀΓ⁻¹c per right-hand side (zero for those not solved), the angle's over the first
+/// half of the past, and the solutions Γ⁻¹c (the optimal weights).
+pub(crate) struct Forms {
+    pub full: [f64; 3],
+    pub half_angle: f64,
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub weights: [Vec<f64>; 3],
 }
 
 /// A latent's weight in the channel, its correlation and its fixed lag (if given).
@@ -241,7 +289,8 @@ pub(crate) fn check_whole_samples(
 }
 
 /// cᵀ Γ⁻¹ c for up to three right-hand sides, Γ = toeplitz(r) + white·I, by Levinson's
-/// algorithm on the normalised matrix. Err if a prediction-error variance drops to the
+/// algorithm (Golub & Van Loan, Alg. 4.7.2) on the normalised matrix. Err if the
+/// diagonal is not positive or a prediction-error variance drops to the
 /// positive-definiteness floor.
 fn levinson_quadratic_forms(
     r: &[f64],
@@ -251,6 +300,9 @@ fn levinson_quadratic_forms(
 ) -> Result<Forms, ()> {
     let n = r.len();
     let r0 = r[0] + white;
+    if r0.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return Err(());
+    }
     let rho: Vec<f64> = r.iter().map(|v| v / r0).collect(); // rho[0] = r[0]/r0, unused
     let nr = if all { 3 } else { 1 };
     let mut x = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -265,6 +317,7 @@ fn levinson_quadratic_forms(
         return Ok(Forms {
             full,
             half_angle: full[0],
+            weights: x,
         });
     }
     y[0] = -rho[1];
@@ -312,5 +365,9 @@ fn levinson_quadratic_forms(
             0.0
         }
     });
-    Ok(Forms { full, half_angle })
+    Ok(Forms {
+        full,
+        half_angle,
+        weights: x,
+    })
 }

@@ -26,9 +26,9 @@
 use crate::config::SeaConfig;
 use crate::correlation::{Correlation, DERIVATIVES};
 use crate::error::SeaError;
-use crate::levinson::PIVOT_FLOOR;
 use crate::limit::{
-    check_channel, check_horizon, check_whole_samples, ChannelParts, WienerLimit, MIN_PAST,
+    check_channel, check_horizon, check_whole_samples, ChannelParts, ToeplitzProblem, WienerLimit,
+    MIN_PAST,
 };
 
 /// See the module documentation. `channel` must be a heading (`[channel.heading]`). The
@@ -50,43 +50,13 @@ pub fn heading_prediction_limit_with_past(
     past: Option<usize>,
 ) -> Result<WienerLimit, SeaError> {
     let problem = IncrementProblem::build(cfg, channel, horizon_s, past)?;
-    let var0 = problem.gamma[0];
-    let solve = |eps: f64| solve_forms(&problem, eps * var0);
-    let (eps, forms) = match solve(0.0) {
-        Ok(f) => (0.0, f),
-        Err(()) => {
-            let mut eps = 1e-14;
-            loop {
-                if let Ok(f) = solve(eps) {
-                    break (eps, f);
-                }
-                eps *= 10.0;
-                if eps > 1e-4 {
-                    return Err(SeaError::NotPositiveDefinite {
-                        key: format!("channel[{channel}].heading"),
-                        message: "the Toeplitz matrix of the increments stays singular".into(),
-                    });
-                }
-            }
-        }
-    };
-    let rms = |m: usize, q: f64| (problem.targets[m] - q).max(0.0).sqrt();
-    let derivative = |m: usize| {
-        if problem.smooth {
-            rms(m, forms.full[m])
-        } else {
-            f64::NAN
-        }
-    };
-    Ok(WienerLimit {
-        horizon_s,
-        angle_rms: rms(0, forms.full[0]),
-        rate_rms: derivative(1),
-        accel_rms: derivative(2),
-        past_samples: problem.gamma.len(),
-        angle_rms_half_past: rms(0, forms.half_angle),
-        correction: eps,
-    })
+    let (limit, _) = problem.toeplitz().limit(horizon_s, problem.gamma[0], || {
+        (
+            format!("channel[{channel}].heading"),
+            "the Toeplitz matrix of the increments stays singular",
+        )
+    })?;
+    Ok(limit)
 }
 
 /// The optimal weights of the angle's, rate's and acceleration's targets on d_K,
@@ -100,7 +70,7 @@ pub(crate) fn optimal_weights(
     past: usize,
 ) -> ([Vec<f64>; 3], [f64; 3]) {
     let problem = IncrementProblem::build(cfg, channel, horizon_s, Some(past)).unwrap();
-    let forms = solve_forms(&problem, 0.0).unwrap();
+    let forms = problem.toeplitz().forms(0.0).unwrap();
     let rms = [0, 1, 2].map(|m| (problem.targets[m] - forms.full[m]).max(0.0).sqrt());
     (forms.weights, rms)
 }
@@ -114,6 +84,17 @@ struct IncrementProblem {
 }
 
 impl IncrementProblem {
+    /// The Levinson problem of these increments (their noise is already in Γ).
+    fn toeplitz(&self) -> ToeplitzProblem<'_> {
+        ToeplitzProblem {
+            gamma: &self.gamma,
+            white: 0.0,
+            rhs: &self.rhs,
+            targets: self.targets,
+            smooth: self.smooth,
+        }
+    }
+
     fn build(
         cfg: &SeaConfig,
         channel: usize,
@@ -264,82 +245,6 @@ impl Drift {
         let r = table.iter().map(|t| [t[0], t[1], t[2]]).collect();
         Drift { tau, r, a, b }
     }
-}
-
-struct Forms {
-    full: [f64; 3],
-    half_angle: f64,
-    #[cfg_attr(not(test), allow(dead_code))]
-    weights: [Vec<f64>; 3],
-}
-
-/// cᵀ Γ⁻¹ c for the three right-hand sides, Γ = toeplitz(γ) + extra·I, by Levinson's
-/// algorithm (Golub & Van Loan, Alg. 4.7.2) on the normalised matrix. Err if a
-/// prediction-error variance reaches the positive-definiteness floor.
-fn solve_forms(p: &IncrementProblem, extra: f64) -> Result<Forms, ()> {
-    let n = p.gamma.len();
-    let r0 = p.gamma[0] + extra;
-    if r0.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return Err(());
-    }
-    let nr = if p.smooth { 3 } else { 1 };
-    let rho: Vec<f64> = p.gamma.iter().map(|v| v / r0).collect();
-    let mut x = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let (mut v, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for (xm, c) in x.iter_mut().zip(&p.rhs).take(nr) {
-        xm[0] = c[0] / r0;
-    }
-    let mut half_angle = p.rhs[0][0] * x[0][0];
-    if n > 1 {
-        y[0] = -rho[1];
-        let mut alpha = -rho[1];
-        let mut beta = 1.0;
-        for k in 1..n {
-            beta *= 1.0 - alpha * alpha;
-            if beta.partial_cmp(&PIVOT_FLOOR) != Some(std::cmp::Ordering::Greater) {
-                return Err(());
-            }
-            for (xm, c) in x.iter_mut().zip(&p.rhs).take(nr) {
-                let mut s = c[k] / r0;
-                for i in 0..k {
-                    s -= rho[i + 1] * xm[k - 1 - i];
-                }
-                let mu = s / beta;
-                for i in 0..k {
-                    v[i] = xm[i] + mu * y[k - 1 - i];
-                }
-                xm[..k].copy_from_slice(&v[..k]);
-                xm[k] = mu;
-            }
-            if k + 1 == n / 2 {
-                half_angle = (0..=k).map(|i| p.rhs[0][i] * x[0][i]).sum();
-            }
-            if k < n - 1 {
-                let mut s = rho[k + 1];
-                for i in 0..k {
-                    s += rho[i + 1] * y[k - 1 - i];
-                }
-                alpha = -s / beta;
-                for i in 0..k {
-                    z[i] = y[i] + alpha * y[k - 1 - i];
-                }
-                y[..k].copy_from_slice(&z[..k]);
-                y[k] = alpha;
-            }
-        }
-    }
-    let full = [0, 1, 2].map(|m| {
-        if m < nr {
-            (0..n).map(|i| p.rhs[m][i] * x[m][i]).sum()
-        } else {
-            0.0
-        }
-    });
-    Ok(Forms {
-        full,
-        half_angle,
-        weights: x,
-    })
 }
 
 #[cfg(test)]
