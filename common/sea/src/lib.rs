@@ -25,6 +25,7 @@ pub mod limit;
 pub mod limit_increments;
 mod matrix;
 pub mod portable;
+mod table_csv;
 mod var;
 
 /// Most channels one sea may have (the pipeline's fixed-size messages).

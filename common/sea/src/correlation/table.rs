@@ -1,77 +1,31 @@
 //! Correlation tables: R_s read from a CSV, or estimated from a recorded series — the
 //! paper's way ("the correlation functions are computed from measured data", §6).
 
-use std::fs::File;
-use std::io::{BufRead, BufReader};
+use crate::table_csv::read_rows;
 use std::path::Path;
 use swellcast_csv::{InputError, SeriesReader};
 
 /// Reads `lag,r` rows (header required, lags 0, 1, 2, … in order, r in deg²).
 pub fn read_table(path: &Path) -> Result<Vec<f64>, InputError> {
-    let file = File::open(path).map_err(|e| InputError::new(path, None, e.to_string()))?;
-    let mut lines = BufReader::new(file).lines();
-    let header = match lines.next() {
-        Some(l) => l.map_err(|e| InputError::new(path, Some(1), e.to_string()))?,
-        None => {
-            return Err(InputError::new(
-                path,
-                None,
-                "empty file, expected header `lag,r`",
-            ))
-        }
-    };
-    let cols: Vec<&str> = header.trim().split(',').map(str::trim).collect();
-    if cols.len() != 2 || cols[0] != "lag" {
-        return Err(InputError::new(
-            path,
-            Some(1),
-            format!("header must be `lag,r`, found `{}`", header.trim()),
-        ));
-    }
     let mut r = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let n = i as u64 + 2;
-        let line = line.map_err(|e| InputError::new(path, Some(n), e.to_string()))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.trim().split(',').map(str::trim).collect();
-        if fields.len() != 2 {
-            return Err(InputError::new(
-                path,
-                Some(n),
-                format!("expected 2 fields, found {}", fields.len()),
-            ));
-        }
-        let lag: usize = fields[0].parse().map_err(|_| {
-            InputError::new(
-                path,
-                Some(n),
-                format!("lag `{}` is not a whole number", fields[0]),
-            )
-        })?;
-        if lag != r.len() {
-            return Err(InputError::new(
-                path,
-                Some(n),
-                format!("expected lag {}, found {lag}", r.len()),
-            ));
-        }
-        let v: f64 = fields[1].parse().map_err(|_| {
-            InputError::new(path, Some(n), format!("`{}` is not a number", fields[1]))
-        })?;
-        if !v.is_finite() {
-            return Err(InputError::new(path, Some(n), "correlation must be finite"));
-        }
-        if lag == 0 && v <= 0.0 {
-            return Err(InputError::new(
-                path,
-                Some(n),
-                "R_0 (the variance) must be positive",
-            ));
-        }
-        r.push(v);
-    }
+    read_rows(
+        path,
+        "lag,r",
+        |cols| cols.len() == 2 && cols[0] == "lag",
+        2,
+        |row| {
+            let lag = row.lag(0)?;
+            if lag != r.len() {
+                return Err(row.error(format!("expected lag {}, found {lag}", r.len())));
+            }
+            let v = row.correlation(1)?;
+            if lag == 0 && v <= 0.0 {
+                return Err(row.error("R_0 (the variance) must be positive"));
+            }
+            r.push(v);
+            Ok(())
+        },
+    )?;
     if r.is_empty() {
         return Err(InputError::new(path, None, "no rows: need at least lag 0"));
     }
