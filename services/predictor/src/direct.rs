@@ -10,7 +10,7 @@ use swellcast_model::direct::{
 };
 use swellcast_service_kit::direct::direct_params_from_wire;
 use swellcast_wire::topics::DIRECT_PARAMS_RING;
-use swellcast_wire::{model_kind, quality, ChannelForecast, DirectChannelParams, HorizonForecast};
+use swellcast_wire::{model_kind, quality, ChannelForecast, DirectChannelParams};
 
 pub struct DirectChannel {
     forecaster: DirectForecaster,
@@ -71,19 +71,7 @@ impl DirectChannel {
         w.quality = quality;
         w.model = model_kind::DIRECT;
         for (h, p) in self.out[..self.count].iter().enumerate() {
-            w.horizons[h] = HorizonForecast {
-                horizon_s: p.horizon_s,
-                angle: p.angle,
-                rate: p.rate,
-                accel: p.accel,
-                sd: p.sd,
-                lo95: p.lo95,
-                hi95: p.hi95,
-                lo50: p.lo50,
-                hi50: p.hi50,
-                flags: p.flags,
-                _reserved: 0,
-            };
+            w.horizons[h] = crate::horizon_forecast(&p.into());
         }
         q
     }

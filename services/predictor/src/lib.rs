@@ -19,8 +19,8 @@ use swellcast_service_kit::direct::direct_spec_for;
 use swellcast_service_kit::model::{params_from_wire, spec_for};
 use swellcast_wire::plan::ModelChoice;
 use swellcast_wire::{
-    name, quality, set_status, AttitudeFrame, ChannelParams, DirectChannelParams, Plan,
-    PredictionSet, NAME_LEN,
+    name, quality, set_status, AttitudeFrame, ChannelParams, DirectChannelParams, HorizonForecast,
+    Plan, PredictionSet, NAME_LEN,
 };
 
 /// One channel, with the plan's model.
@@ -205,6 +205,23 @@ impl Predictor {
         }
         self.counters.predicted += 1;
         true
+    }
+}
+
+/// One horizon's prediction on the wire.
+pub(crate) fn horizon_forecast(p: &swellcast_model::Prediction) -> HorizonForecast {
+    HorizonForecast {
+        horizon_s: p.horizon_s,
+        angle: p.angle,
+        rate: p.rate,
+        accel: p.accel,
+        sd: p.sd,
+        lo95: p.lo95,
+        hi95: p.hi95,
+        lo50: p.lo50,
+        hi50: p.hi50,
+        flags: p.flags,
+        _reserved: 0,
     }
 }
 

@@ -4,7 +4,7 @@
 use crate::ring::ParamsRing;
 use swellcast_model::{Forecaster, ModelError, ModelParams, ModelSpec, ParamFlags, Prediction};
 use swellcast_wire::topics::PARAMS_RING;
-use swellcast_wire::{model_kind, quality, ChannelForecast, HorizonForecast, MAX_HORIZONS};
+use swellcast_wire::{model_kind, quality, ChannelForecast, MAX_HORIZONS};
 
 pub struct PaperChannel {
     forecaster: Forecaster,
@@ -65,19 +65,7 @@ impl PaperChannel {
         w.quality = quality;
         w.model = model_kind::PAPER;
         for (h, p) in self.out.iter().enumerate() {
-            w.horizons[h] = HorizonForecast {
-                horizon_s: p.horizon_s,
-                angle: p.angle,
-                rate: p.rate,
-                accel: p.accel,
-                sd: p.sd,
-                lo95: p.lo95,
-                hi95: p.hi95,
-                lo50: p.lo50,
-                hi50: p.hi50,
-                flags: p.flags,
-                _reserved: 0,
-            };
+            w.horizons[h] = crate::horizon_forecast(p);
         }
         w.reliable_s = if quality & quality::WARMING_UP != 0 {
             0.0 // σ_a = 0 before an estimate: no horizon is known to be reliable

@@ -65,18 +65,7 @@ impl AnyChannelModel {
             AnyChannelModel::Direct(m) => {
                 let preds = m.channel.step(z_deg);
                 for (o, p) in m.out.iter_mut().zip(preds) {
-                    *o = Prediction {
-                        horizon_s: p.horizon_s,
-                        angle: p.angle,
-                        rate: p.rate,
-                        accel: p.accel,
-                        sd: p.sd,
-                        lo95: p.lo95,
-                        hi95: p.hi95,
-                        lo50: p.lo50,
-                        hi50: p.hi50,
-                        flags: p.flags,
-                    };
+                    *o = p.into();
                 }
                 m.reliable_s = preds.first().map_or(0.0, |p| p.reliable_s);
                 &m.out[..m.n]

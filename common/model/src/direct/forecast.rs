@@ -38,6 +38,26 @@ pub struct DirectPrediction {
     pub reliable_s: f64,
 }
 
+/// The model-independent view (the paper model's [`crate::Prediction`]; the flags use the
+/// same bits). The direct model's sd of rate and acceleration and its reliability
+/// horizon are not part of it.
+impl From<&DirectPrediction> for crate::Prediction {
+    fn from(p: &DirectPrediction) -> Self {
+        crate::Prediction {
+            horizon_s: p.horizon_s,
+            angle: p.angle,
+            rate: p.rate,
+            accel: p.accel,
+            sd: p.sd,
+            lo95: p.lo95,
+            hi95: p.hi95,
+            lo50: p.lo50,
+            hi50: p.hi50,
+            flags: p.flags,
+        }
+    }
+}
+
 pub struct DirectForecaster {
     spec: DirectSpec,
     n: usize,
