@@ -2,10 +2,8 @@
 //!
 //! Each test runs the real binary on a simulated sea and fails when the direct model's
 //! skill (RMSE / Wiener limit) or calibration (coverage of its 50 % and 95 % limits)
-//! regresses beyond bounds set from measurements (docs/skill.md). The seas are short
-//! (a few minutes) so the suite stays fast in --release; the bounds are therefore those
-//! of a short run (the model is still converging), looser than the long-run targets in
-//! docs/skill-table.md, but tight enough that a broken model or limit fails.
+//! misses the targets (docs/skill.md). The seas are short (10 minutes, scored
+//! over the last 5) so the suite stays fast in --release.
 
 use std::process::Command;
 
@@ -32,6 +30,27 @@ fn rows<'a>(v: &'a serde_json::Value, model: &str) -> Vec<&'a serde_json::Value>
         .collect()
 }
 
+/// A steady sea of 600 s scored after 300 s (the skip covers the model's start: the short
+/// bank from ~22 s, the long bank from ~126 s, and some learning after it).
+fn steady(sea: &str, seed: &str, horizons: &str, channels: &str, model: &str) -> serde_json::Value {
+    skill(&[
+        "--sea",
+        sea,
+        "--duration",
+        "600",
+        "--skip",
+        "300",
+        "--seed",
+        seed,
+        "--horizon",
+        horizons,
+        "--channel",
+        channels,
+        "--model",
+        model,
+    ])
+}
+
 fn num(r: &serde_json::Value, key: &str, i: Option<usize>) -> f64 {
     match i {
         Some(i) => r[key][i].as_f64().unwrap_or(f64::NAN),
@@ -39,19 +58,14 @@ fn num(r: &serde_json::Value, key: &str, i: Option<usize>) -> f64 {
     }
 }
 
-/// Skill and calibration bounds for every direct row of a run: the targets.
+/// The skill and calibration targets, for every direct row of a run.
 /// Measured on these seeds (300 s scored after 300 s, so a ratio may fall below 1 by
 /// sampling): angle/limit 0.95–1.078, rate/limit ≤ 1.104, acceleration/limit at
 /// h ≥ 0.5 s ≤ 1.082, cov95 0.939–0.953, cov50 0.486–0.521. (The skip must cover the
 /// ~110 s before the model is used and some learning after it.)
-fn check(
-    v: &serde_json::Value,
-    max_angle: f64,
-    max_rate: f64,
-    max_accel: f64,
-    cover95: (f64, f64),
-    cover50: (f64, f64),
-) {
+fn meets_targets(v: &serde_json::Value) {
+    let (max_angle, max_rate, max_accel) = (1.15, 1.25, 1.5);
+    let (cover95, cover50) = ((0.93, 0.97), (0.47, 0.53));
     let direct = rows(v, "direct");
     assert!(!direct.is_empty());
     for r in direct {
@@ -77,21 +91,8 @@ fn check(
 
 #[test]
 fn moderate_sea_direct_model_near_the_limit_and_calibrated() {
-    let v = skill(&[
-        "--sea",
-        "moderate",
-        "--duration",
-        "600",
-        "--skip",
-        "300",
-        "--seed",
-        "3",
-        "--horizon",
-        "0.5,1.0",
-        "--channel",
-        "pitch,roll,def_bow",
-    ]);
-    check(&v, 1.15, 1.25, 1.5, (0.93, 0.97), (0.47, 0.53));
+    let v = steady("moderate", "3", "0.5,1.0", "pitch,roll,def_bow", "all");
+    meets_targets(&v);
     // The paper baseline is always in the table, and is much worse.
     for (d, p) in rows(&v, "direct").iter().zip(rows(&v, "paper")) {
         assert_eq!(d["channel"], p["channel"]);
@@ -101,23 +102,8 @@ fn moderate_sea_direct_model_near_the_limit_and_calibrated() {
 
 #[test]
 fn calm_sea_direct_model_near_the_limit_and_calibrated() {
-    let v = skill(&[
-        "--sea",
-        "calm",
-        "--duration",
-        "600",
-        "--skip",
-        "300",
-        "--seed",
-        "5",
-        "--horizon",
-        "0.25,1.0",
-        "--channel",
-        "roll,def_mast",
-        "--model",
-        "direct",
-    ]);
-    check(&v, 1.15, 1.25, 1.5, (0.93, 0.97), (0.47, 0.53));
+    let v = steady("calm", "5", "0.25,1.0", "roll,def_mast", "direct");
+    meets_targets(&v);
 }
 
 /// A heading against its own limit (the best linear predictor from its noisy increments,
@@ -126,23 +112,8 @@ fn calm_sea_direct_model_near_the_limit_and_calibrated() {
 /// sampling error of a 300 s window.
 #[test]
 fn heading_near_its_increment_limit_and_calibrated() {
-    let v = skill(&[
-        "--sea",
-        "moderate",
-        "--duration",
-        "600",
-        "--skip",
-        "300",
-        "--seed",
-        "3",
-        "--horizon",
-        "0.5,1.0",
-        "--channel",
-        "yaw",
-        "--model",
-        "direct",
-    ]);
-    check(&v, 1.15, 1.25, 1.5, (0.93, 0.97), (0.47, 0.53));
+    let v = steady("moderate", "3", "0.5,1.0", "yaw", "direct");
+    meets_targets(&v);
     for r in rows(&v, "direct") {
         let a = num(r, "ratio", Some(0));
         assert!(
