@@ -325,7 +325,12 @@ impl DirectEstimator {
             self.regs.fill(&mut self.scratch);
             let (n, ns) = (self.n, self.n_short);
             for h in 0..self.steps {
-                let pl = dot(&self.beta_long[h][..n], &self.scratch[..n]);
+                // A frozen long bank's predictions are not published nor scored.
+                let pl = if self.quarantine_left == 0 {
+                    dot(&self.beta_long[h][..n], &self.scratch[..n])
+                } else {
+                    0.0
+                };
                 let ps = dot(&self.beta_short[h][..ns], &self.scratch[..ns]);
                 // = params.beta[h]·φ, the forecaster's prediction (up to rounding).
                 let w = self.weight[h];
@@ -355,9 +360,11 @@ impl DirectEstimator {
                 self.quick_model.push(e_oos * e_oos);
                 self.quick_hold.push(y * y);
             }
-            self.combine[h - 1].push(y - self.pred_long[s][h - 1], y - self.pred_short[s][h - 1]);
             let phi = &self.phi[s];
+            // Origins of the current long bank only (not frozen, made after its restart).
             if self.quarantine_left == 0 && t - h as u64 >= self.long_from {
+                self.combine[h - 1]
+                    .push(y - self.pred_long[s][h - 1], y - self.pred_short[s][h - 1]);
                 finite &= rls_step(&mut self.beta_long[h - 1][..self.n], phi, &self.gain[s], y);
             }
             let ns = self.n_short;

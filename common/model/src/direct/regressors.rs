@@ -217,14 +217,9 @@ impl Regressors {
         }
     }
 
-    /// True once every regressor is defined.
-    pub fn ready(&self) -> bool {
-        self.filled(self.layout.span)
-    }
-
-    /// True once the regressors reaching back fewer than `span` samples are defined (the
-    /// short bank's prefix of φ; the deeper kernels are finite but partial until
-    /// [`Self::ready`]).
+    /// True once the regressors reaching back fewer than `span` samples are defined
+    /// (`layout().span`: all of them; the short bank's span: its prefix of φ, the deeper
+    /// kernels being finite but partial until then).
     pub fn filled(&self, span: usize) -> bool {
         self.count as usize >= span
     }
@@ -309,7 +304,7 @@ mod tests {
         let mut checked = 0;
         for (t, &z) in series.iter().enumerate() {
             r.push(z);
-            if r.ready() && t % 97 == 0 {
+            if r.filled(layout.span) && t % 97 == 0 {
                 r.fill(&mut phi);
                 for j in 0..layout.kernels {
                     let tk: [f64; 5] = std::array::from_fn(|k| layout.knots[j + k] as f64);
