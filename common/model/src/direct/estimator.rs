@@ -208,7 +208,7 @@ impl DirectEstimator {
         spec.validate()?;
         let layout = Layout::new(spec);
         let n = layout.count();
-        let n_short = spec.short_regressors();
+        let (n_short, short_span) = (spec.short_regressors(), spec.short_span_samples());
         let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
         let e = Ewma::new(alpha);
         let mut params = DirectParams::empty();
@@ -232,7 +232,7 @@ impl DirectEstimator {
             rls: SharedGain::new(n, spec.forgetting, 1e4),
             rls_short: SharedGain::new(n_short, spec.forgetting, 1e4),
             n_short,
-            short_span: spec.short_span_samples(),
+            short_span,
             beta_long: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             beta_short: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             combine: [Combination::new((spec.dt / COMBINE_TAU_S).min(1.0)); MAX_STEPS],
@@ -265,9 +265,7 @@ impl DirectEstimator {
             params,
             counters: DirectCounters::default(),
             warmup: warm,
-            settle: spec.short_span_samples() as u64
-                + spec.steps as u64
-                + (SETTLE_S / spec.dt) as u64,
+            settle: short_span as u64 + spec.steps as u64 + (SETTLE_S / spec.dt) as u64,
             t: 0,
             scratch: [0.0; MAX_REGRESSORS],
         })
