@@ -3,8 +3,8 @@
 use std::time::Duration;
 use swellcast_tests::*;
 use swellcast_wire::ipc::{plain_node, Inlet};
-use swellcast_wire::topics::{HEARTBEAT, HEARTBEAT_QOS};
-use swellcast_wire::{Flow, Heartbeat, Role};
+use swellcast_wire::topics::{HEARTBEAT, HEARTBEAT_QOS, OUTPUT_QOS, PREDICTIONS};
+use swellcast_wire::{quality, Flow, Heartbeat, PredictionSet, Role};
 
 const ROWS: usize = 1200; // 60 s at 20 Hz: 40 s of rows after the paper's 20 s warm-up
 const DIRECT_ROWS: usize = 2800; // 140 s: every phase of the direct model's start
@@ -111,6 +111,18 @@ fn realtime_run(s: &Scratch, prefix: &str) -> Proc {
     Proc::spawn(run, "run", &s.path("run.log"))
 }
 
+/// Channel 1's prediction qualities among the prediction sets waiting.
+fn qualities(inlet: &Inlet<PredictionSet>, into: &mut Vec<u32>) {
+    while let Ok(Some(p)) = inlet.receive() {
+        if !p.is_end_of_stream() {
+            into.push(p.channels[1].quality);
+        }
+    }
+}
+
+/// The supervisor restarts a killed estimator, and while the new one warms up (the
+/// direct model's first 30 s of stream) the predictor forecasts its channel with the
+/// killed one's last settled parameters (flagged stale), never from a warming-up model.
 #[test]
 fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
     let s = Scratch::new("restart");
@@ -118,23 +130,66 @@ fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
     let _shm = ShmGuard(prefix.clone());
     let mut run = realtime_run(&s, &prefix);
     let beats = Beats::join(&prefix);
+    let node = plain_node(&prefix, "test-predictions").expect("node");
+    let predictions =
+        Inlet::<PredictionSet>::create(&node, PREDICTIONS, &OUTPUT_QOS, Flow::Realtime)
+            .expect("predictions");
     let mut est: Option<Heartbeat> = None;
-    wait_until("estimator 1 publishing", Duration::from_secs(20), || {
+    // past the direct model's 30 s warm-up (600 frames), so its parameters are settled
+    wait_until("estimator 1 settled", Duration::from_secs(30), || {
         beats.latest(Role::Estimator, 1, &mut est);
-        est.is_some_and(|h| h.published > 20)
+        est.is_some_and(|h| h.published > 700)
     });
+    let mut before = Vec::new();
+    qualities(&predictions, &mut before);
     let first = est.expect("heartbeat");
     // SAFETY: kill(2) of the estimator's pid (a child of the launcher).
     unsafe {
         libc::kill(first.pid as i32, libc::SIGKILL);
     }
     let mut again: Option<Heartbeat> = None;
+    let mut during = Vec::new();
     wait_until(
         "a restarted estimator 1 publishing",
         Duration::from_secs(20),
         || {
+            qualities(&predictions, &mut during);
             beats.latest(Role::Estimator, 1, &mut again);
-            again.is_some_and(|h| h.pid != first.pid && h.generation >= 1 && h.published > 20)
+            again.is_some_and(|h| h.pid != first.pid && h.generation >= 1 && h.published > 300)
+        },
+    );
+    assert!(
+        during.iter().all(|q| q & quality::WARMING_UP == 0),
+        "channel 1 forecast from a warming-up model after the restart: {} of {}",
+        during
+            .iter()
+            .filter(|q| *q & quality::WARMING_UP != 0)
+            .count(),
+        during.len()
+    );
+    assert!(
+        during
+            .iter()
+            .filter(|q| *q & quality::STALE_PARAMS != 0)
+            .count()
+            > 100,
+        "the hand-over is flagged stale: {:?}",
+        &during[..during.len().min(20)]
+    );
+    // the new estimator settles: its own parameters again
+    let mut after = Vec::new();
+    wait_until(
+        "channel 1 on its own parameters again",
+        Duration::from_secs(20),
+        || {
+            qualities(&predictions, &mut after);
+            after
+                .iter()
+                .rev()
+                .take(50)
+                .filter(|q| *q & quality::STALE_PARAMS == 0)
+                .count()
+                == 50
         },
     );
     let mut pred: Option<Heartbeat> = None;

@@ -3,7 +3,7 @@
 //! `swellcast predict`) takes: forecast sample K, then set or clear REJECTED on every
 //! output slot; a rejected sample repeats the previous predictions.
 
-use crate::ring::ParamsRing;
+use crate::ring::{handover_frames, ParamsRing};
 use swellcast_model::direct::{
     DirectEstimator, DirectFlags, DirectForecaster, DirectParams, DirectPrediction, DirectSpec,
     DirectSpecError, MAX_REPORTED,
@@ -27,7 +27,7 @@ impl DirectChannel {
         let initial = Box::new(*DirectEstimator::new(spec)?.params());
         Ok(Self {
             forecaster: DirectForecaster::new(spec, horizons_s)?,
-            ring: ParamsRing::new(DIRECT_PARAMS_RING, *initial),
+            ring: ParamsRing::new(DIRECT_PARAMS_RING, *initial, handover_frames(spec.dt)),
             initial,
             out: [DirectPrediction::default(); MAX_REPORTED],
             count: horizons_s.len(),
@@ -37,7 +37,9 @@ impl DirectChannel {
     /// Copies the block from the (shared-memory) message straight into its ring slot.
     pub fn on_params(&mut self, w: &DirectChannelParams) {
         self.ring
-            .insert_with(w.through, |slot| direct_params_from_wire(w, slot));
+            .insert_with(w.through, w.generation, w.flags, |slot| {
+                direct_params_from_wire(w, slot)
+            });
     }
 
     pub fn ready_for(&self, need: u64) -> bool {

@@ -113,7 +113,9 @@ impl Predictor {
     /// Parameters of the paper model.
     pub fn on_params(&mut self, p: &ChannelParams) {
         match self.channels.get_mut(p.channel as usize) {
-            Some(ChannelPredictor::Paper(ch)) => ch.on_params(p.through, params_from_wire(p)),
+            Some(ChannelPredictor::Paper(ch)) => {
+                ch.on_params(p.through, p.generation, params_from_wire(p))
+            }
             Some(ChannelPredictor::Direct(_)) => {
                 self.reject(p.channel, "paper parameters for a direct channel")
             }

@@ -1,7 +1,7 @@
 //! One channel of the paper model (eqs. 12–18): `swellcast_model::Forecaster` with the
 //! parameters through k − 1, as `ChannelModel::step` runs it offline.
 
-use crate::ring::ParamsRing;
+use crate::ring::{handover_frames, ParamsRing};
 use swellcast_model::{Forecaster, ModelError, ModelParams, ModelSpec, ParamFlags, Prediction};
 use swellcast_wire::topics::PARAMS_RING;
 use swellcast_wire::{model_kind, quality, ChannelForecast, MAX_HORIZONS};
@@ -33,7 +33,7 @@ impl PaperChannel {
         by_horizon[..n].sort_by(|&a, &b| horizons_s[a].total_cmp(&horizons_s[b]));
         Ok(Self {
             forecaster: Forecaster::new(spec, horizons_s)?,
-            ring: ParamsRing::new(PARAMS_RING, initial),
+            ring: ParamsRing::new(PARAMS_RING, initial, handover_frames(spec.dt)),
             initial,
             out: vec![Prediction::default(); horizons_s.len()],
             by_horizon,
@@ -41,8 +41,9 @@ impl PaperChannel {
         })
     }
 
-    pub fn on_params(&mut self, through: u64, p: ModelParams) {
-        self.ring.insert(through, p);
+    /// An estimate through `through` by estimator `generation`.
+    pub fn on_params(&mut self, through: u64, generation: u32, p: ModelParams) {
+        self.ring.insert(through, generation, p.flags, p);
     }
 
     pub fn ready_for(&self, need: u64) -> bool {

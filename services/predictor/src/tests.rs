@@ -1,5 +1,5 @@
 use super::*;
-use swellcast_model::direct::{AnyChannelModel, DirectEstimator};
+use swellcast_model::direct::{AnyChannelModel, DirectEstimator, DirectParams};
 use swellcast_model::{Estimator, Forecaster, ModelSpec, Prediction};
 use swellcast_service_kit::direct::{direct_spec_for, write_direct_params, DirectHeader};
 use swellcast_service_kit::model::params_to_wire;
@@ -189,11 +189,21 @@ fn direct_wire(
     through: u64,
     c: u16,
 ) -> Box<DirectChannelParams> {
+    direct_wire_of(p, through, c, 0)
+}
+
+/// [`direct_wire`] from estimator `generation`.
+fn direct_wire_of(
+    p: &swellcast_model::direct::DirectParams,
+    through: u64,
+    c: u16,
+    generation: u32,
+) -> Box<DirectChannelParams> {
     let mut slot = Box::<DirectChannelParams>::new_uninit();
     let h = DirectHeader {
         through,
         channel: c,
-        generation: 0,
+        generation,
         stamps: Default::default(),
     };
     // SAFETY: the box is valid for one value and the writer initialises every field.
@@ -329,4 +339,72 @@ fn direct_late_channel_is_stale_and_wrong_kind_params_are_rejected() {
     p.on_params(&paper);
     p.on_direct_params(&direct_wire(est.params(), 1, 7));
     assert_eq!(p.counters.rejected, 2);
+}
+
+/// A restarted estimator (generation 1, from nothing) does not put its channel on the
+/// hold: until its own estimates settle, the predictor forecasts with generation 0's
+/// last settled estimate (flagged stale), bit for bit as a forecaster given that
+/// estimate would; then it takes the new generation's.
+#[test]
+fn a_restarted_direct_estimator_hands_over_once_settled() {
+    use swellcast_model::direct::{DirectForecaster, DirectPrediction, MAX_REPORTED};
+    let plan = plan_with(ModelChoice::Direct);
+    let mut p = Predictor::new(&plan, Duration::from_secs(10), 32).expect("plan");
+    let spec = direct_spec_for(&plan.channels[0], plan.dt, &plan.horizons).expect("spec");
+    let mut est = DirectEstimator::new(&spec).expect("spec");
+    let mut other = DirectEstimator::new(
+        &direct_spec_for(&plan.channels[1], plan.dt, &plan.horizons).expect("spec"),
+    )
+    .expect("spec");
+    let mut twin = DirectForecaster::new(&spec, &plan.horizons).expect("spec");
+    let mut twin_out = [DirectPrediction::default(); MAX_REPORTED];
+    let restart = 1500u64;
+    let mut held = None;
+    let (mut handed, mut own_after) = (0, 0);
+    let now = Instant::now();
+    for k in 0..restart + 900 {
+        let f = frame(k);
+        p.on_frame(f, now);
+        assert!(p.front_due(now), "frame {k}");
+        let mut set: PredictionSet = zeroed();
+        assert!(p.predict_front(&mut set));
+        let w = &set.channels[0];
+        if k == restart {
+            est = DirectEstimator::new(&spec).expect("spec"); // the restarted process
+        }
+        match held {
+            Some(h) if w.quality & quality::STALE_PARAMS != 0 => {
+                // forecast with generation 0's estimate through restart − 1
+                twin.step(f.values[0], &h, &mut twin_out);
+                assert_eq!(w.params_through, restart - 1, "k {k}");
+                assert_eq!(w.quality & quality::WARMING_UP, 0, "k {k}");
+                let x = &w.horizons[2];
+                assert_eq!(x.angle.to_bits(), twin_out[2].angle.to_bits(), "k {k}");
+                assert_eq!(x.flags & ParamFlagsBits::HOLD, 0, "a model forecast, k {k}");
+                handed += 1;
+            }
+            _ => {
+                twin.step(f.values[0], &DirectParams::empty(), &mut twin_out);
+                if k > restart {
+                    assert_eq!(w.quality & quality::STALE_PARAMS, 0, "k {k}");
+                    assert_eq!(w.params_through, k - 1);
+                    own_after += 1;
+                }
+            }
+        }
+        let generation = u32::from(k >= restart);
+        let q = est.update(f.values[0]);
+        if k + 1 == restart {
+            assert!(
+                !q.uses_fallback(),
+                "generation 0 settled before the restart"
+            );
+            held = Some(*q);
+        }
+        p.on_direct_params(&direct_wire_of(q, k, 0, generation));
+        p.on_direct_params(&direct_wire(other.update(f.values[1]), k, 1));
+    }
+    // the new estimator is unsettled until its warm-up (30 s = 600 frames) ends
+    assert!((550..=620).contains(&handed), "hand-over frames: {handed}");
+    assert!(own_after > 250, "then its own estimates: {own_after}");
 }
