@@ -358,9 +358,11 @@ fn a_restarted_direct_estimator_hands_over_once_settled() {
     .expect("spec");
     let mut twin = DirectForecaster::new(&spec, &plan.horizons).expect("spec");
     let mut twin_out = [DirectPrediction::default(); MAX_REPORTED];
-    let restart = 1500u64;
+    let restart = 1515u64; // at 2.8 on the sine: far from the first sample (0.3)
     let mut held = None;
     let (mut handed, mut own_after) = (0, 0);
+    // 1 s forecasts from the new generation's own estimates: (predicted, frame predicted)
+    let mut own_forecasts = Vec::new();
     let now = Instant::now();
     for k in 0..restart + 900 {
         let f = frame(k);
@@ -389,6 +391,7 @@ fn a_restarted_direct_estimator_hands_over_once_settled() {
                     assert_eq!(w.quality & quality::STALE_PARAMS, 0, "k {k}");
                     assert_eq!(w.params_through, k - 1);
                     own_after += 1;
+                    own_forecasts.push((w.horizons[2].angle, k + 20));
                 }
             }
         }
@@ -407,4 +410,16 @@ fn a_restarted_direct_estimator_hands_over_once_settled() {
     // the new estimator is unsettled until its warm-up (30 s = 600 frames) ends
     assert!((550..=620).contains(&handed), "hand-over frames: {handed}");
     assert!(own_after > 250, "then its own estimates: {own_after}");
+    // and its estimates forecast the predictor's channel as well as they do the
+    // estimator's own: a regressor relative to the first sample each process saw would
+    // offset them by β_level × the difference of the two first samples
+    let sq: f64 = own_forecasts
+        .iter()
+        .map(|&(a, k)| (a - sample(k, 0)).powi(2))
+        .sum();
+    let rms = (sq / own_forecasts.len() as f64).sqrt();
+    assert!(
+        rms < 0.05,
+        "1 s forecast rms {rms} from the restarted estimator's parameters"
+    );
 }

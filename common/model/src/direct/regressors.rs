@@ -257,7 +257,10 @@ impl Regressors {
         phi[i] = 1.0;
         i += 1;
         if l.level {
-            phi[i] = z;
+            // The level itself, not relative to the first sample: two processes that
+            // started at different samples (an estimator restarted mid-stream and the
+            // predictor's forecaster) must see the same φ for the same past.
+            phi[i] = z + self.origin();
             i += 1;
         }
         for k in 1..l.dense {
@@ -274,6 +277,38 @@ impl Regressors {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// φ_t depends on the past only, not on the sample a process started at: an
+    /// estimator restarted mid-stream and the predictor's forecaster, which started with
+    /// the stream, must agree (before, the level was relative to the first sample, and
+    /// a restarted estimator's β then forecast roll with a ≈ 1° bias in the pipeline).
+    #[test]
+    fn phi_does_not_depend_on_the_first_sample() {
+        let spec = DirectSpec::default_for(0.05, false, 1.0);
+        let layout = Layout::new(&spec);
+        let z =
+            |k: usize| 5.0 + 3.0 * (k as f64 * 0.05 * 0.7).sin() + 0.2 * (k as f64 * 0.31).cos();
+        let (mut early, mut late) = (Regressors::new(layout), Regressors::new(layout));
+        let start = 1234;
+        for k in 0..start + layout.span + 50 {
+            early.push(z(k));
+            if k >= start {
+                late.push(z(k));
+            }
+        }
+        let n = layout.count();
+        let (mut a, mut b) = ([0.0; MAX_REGRESSORS], [0.0; MAX_REGRESSORS]);
+        early.fill(&mut a);
+        late.fill(&mut b);
+        for j in 0..n {
+            assert!(
+                (a[j] - b[j]).abs() < 1e-9,
+                "regressor {j}: {} vs {}",
+                a[j],
+                b[j]
+            );
+        }
+    }
 
     #[test]
     fn bspline_is_a_partition_of_unity_inside_the_knots() {
