@@ -23,6 +23,7 @@
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::{dot, SharedGain};
+use super::safe::SafePredictor;
 use super::stencil::{self, Stencils};
 use super::unwrap::Unwrapper;
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_STEPS};
@@ -35,9 +36,23 @@ const FLOOR: f64 = 0.05;
 const DIVERGED: f64 = 100.0;
 /// Time constant of the fallback decision's error averages, seconds.
 const QUICK_TAU_S: f64 = 3.0;
-/// Fall back when the model's recent error variance exceeds the hold's by this factor;
-/// return when it is below the hold's again (hysteresis, so the choice does not chatter).
+/// Fall back when the model's recent error variance exceeds the safe predictor's by this
+/// factor; return when it is below the safe predictor's again (hysteresis, so the choice
+/// does not chatter).
 const FALLBACK_RATIO: f64 = 2.0;
+/// In the fallback decision one squared model error counts at most this many times the
+/// safe predictor's recent error variance: a few seconds of wild errors at the onset of
+/// a turn (measured 5° rms at 1 s ahead) would otherwise keep the model out for the 3 s
+/// average's ln(error ratio) time constants after it has recovered (measured: ~18 s
+/// instead of ~5 s).
+const CHOICE_CLIP: f64 = 10.0;
+/// Time constant of a heading's (clipped) model error average in the fallback decision,
+/// seconds: a turn starts suddenly and its safe predictor is good, so the fallback
+/// follows within a second or two either way (at a 2 °/s turn's onset the 3 s average
+/// let 10° errors through at 1 s ahead, this one 2.6°). Level channels keep QUICK_TAU_S:
+/// with 1 s their choice chattered where model and hold are close (calm deformation
+/// channels, 1.019 → 1.039 × the limit at 0.5 s).
+const CHOICE_TAU_HEADING_S: f64 = 1.0;
 /// Change detection: when the model's 3 s error variance at the longest horizon exceeds
 /// CHANGE_RATIO × its 20 s variance, the sea has changed state; for CHANGE_HOLD_S the RLS
 /// forgets with CHANGE_FORGETTING (a 10 s memory at 20 Hz) so the new sea is learnt in
@@ -170,7 +185,15 @@ pub struct DirectEstimator {
     pred_long: Box<[[f64; MAX_STEPS]; RING]>,
     pred_short: Box<[[f64; MAX_STEPS]; RING]>,
     err: Box<[[f64; MAX_STEPS + 1]; RING]>,
+    /// Errors of the safe predictor ([`SafePredictor`]; the hold for a level channel).
     hold: Box<[[f64; MAX_STEPS + 1]; RING]>,
+    /// The safe predictor's slope at each origin.
+    safe_slope: [f64; RING],
+    safe: SafePredictor,
+    /// The plain hold's error variance at the check horizon: the divergence bound (a
+    /// heading's safe predictor is far better than the hold, and a model that lags a
+    /// turn for a few seconds has not diverged).
+    hold_raw: Ewma,
     model_var: [Ewma; MAX_STEPS],
     hold_var: [Ewma; MAX_STEPS],
     model_rate: [Ewma; MAX_STEPS],
@@ -178,9 +201,13 @@ pub struct DirectEstimator {
     model_accel: [Ewma; MAX_STEPS],
     hold_accel: [Ewma; MAX_STEPS],
     noise: Ewma,
-    /// Fast (3 s) error variances of model and hold at the longest horizon: the
+    /// Fast (3 s) error variances of model and safe predictor at the longest horizon: the
     /// fallback decision must follow a failure within seconds, not the 20 s of the limits.
     quick_model: Ewma,
+    /// The model's error variance with each squared error clipped at CHOICE_CLIP ×
+    /// `quick_hold`, over CHOICE_TAU_HEADING_S or QUICK_TAU_S: what the fallback decision compares with
+    /// `quick_hold` (the change detection keeps the unclipped 3 s one).
+    quick_choice: Ewma,
     quick_hold: Ewma,
     /// Samples left of fast forgetting after a detected change.
     change_left: u64,
@@ -197,7 +224,8 @@ pub struct DirectEstimator {
     /// Samples flagged WARMING_UP (the spec's warm-up, ≤ 60 s; 30 s by default).
     warmup: u64,
     /// Sample at which the model may first be used: the short bank's span, the longest
-    /// horizon and SETTLE_S of RLS convergence. Until then the hold is used (FALLBACK).
+    /// horizon and SETTLE_S of RLS convergence. Until then the safe predictor is used
+    /// (FALLBACK).
     settle: u64,
     t: u64,
     scratch: [f64; MAX_REGRESSORS],
@@ -247,6 +275,9 @@ impl DirectEstimator {
             pred_short: Box::new([[0.0; MAX_STEPS]; RING]),
             err: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             hold: Box::new([[0.0; MAX_STEPS + 1]; RING]),
+            safe_slope: [0.0; RING],
+            safe: SafePredictor::new(spec),
+            hold_raw: e,
             model_var: [e; MAX_STEPS],
             hold_var: [e; MAX_STEPS],
             model_rate: [e; MAX_STEPS],
@@ -255,6 +286,15 @@ impl DirectEstimator {
             hold_accel: [e; MAX_STEPS],
             noise: e,
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
+            quick_choice: Ewma::new(
+                (spec.dt
+                    / if spec.circular {
+                        CHOICE_TAU_HEADING_S
+                    } else {
+                        QUICK_TAU_S
+                    })
+                .min(1.0),
+            ),
             quick_hold: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             change_left: 0,
             // At start-up the long bank waits for its kernels exactly as after a change.
@@ -350,13 +390,17 @@ impl DirectEstimator {
             }
             let y = zr - self.z[s];
             let e_oos = y - self.pred[s][h - 1];
+            let e_safe = y - h as f64 * self.safe_slope[s];
             self.err[s][h] = e_oos;
-            self.hold[s][h] = y;
+            self.hold[s][h] = e_safe;
             self.model_var[h - 1].push(e_oos * e_oos);
-            self.hold_var[h - 1].push(y * y);
+            self.hold_var[h - 1].push(e_safe * e_safe);
             if h == self.steps - self.reach {
                 self.quick_model.push(e_oos * e_oos);
-                self.quick_hold.push(y * y);
+                self.quick_hold.push(e_safe * e_safe);
+                let cap = CHOICE_CLIP * self.quick_hold.mean;
+                self.quick_choice.push((e_oos * e_oos).min(cap));
+                self.hold_raw.push(y * y);
             }
             let phi = &self.phi[s];
             // Origins of the current long bank only (not frozen, made after its restart).
@@ -387,6 +431,7 @@ impl DirectEstimator {
                 .rls_short
                 .update(&self.scratch[..self.n_short], &mut self.gain_short[slot]);
             self.z[slot] = zr;
+            self.safe_slope[slot] = self.safe.slope(&self.regs);
             self.err[slot][0] = 0.0;
             self.hold[slot][0] = 0.0;
         }
@@ -458,10 +503,11 @@ impl DirectEstimator {
     }
 
     /// The model's own checks: finite numbers, no divergence against the hold, and the
-    /// model beating the hold at the longest horizon; otherwise fall back, flagged.
+    /// model beating the safe predictor at the longest horizon; otherwise fall back,
+    /// flagged.
     fn check(&mut self, finite: bool) {
         let h = self.steps - self.reach - 1;
-        let (m, hold) = (self.model_var[h].mean, self.hold_var[h].mean);
+        let (m, hold) = (self.model_var[h].mean, self.hold_raw.mean);
         let diverged = self.model_var[h].weight > 0.5 && m > DIVERGED * hold.max(f64::MIN_POSITIVE);
         if !finite || !m.is_finite() || diverged {
             self.counters.resets += 1;
@@ -488,6 +534,7 @@ impl DirectEstimator {
                 *v = Ewma::new(v.alpha);
             }
             self.quick_model = self.quick_hold;
+            self.quick_choice = self.quick_hold;
             self.params.flags = DirectFlags::RESET | DirectFlags::FALLBACK;
             return;
         }
@@ -507,9 +554,10 @@ impl DirectEstimator {
         }
         let (qm, qh) = (self.quick_model.mean, self.quick_hold.mean);
         self.detect_change(qm, m);
+        let qc = self.quick_choice.mean;
         let was = self.params.flags & DirectFlags::FALLBACK != 0;
         let limit = if was { qh } else { FALLBACK_RATIO * qh };
-        let worse = qm.partial_cmp(&limit) == Some(std::cmp::Ordering::Greater);
+        let worse = qc.partial_cmp(&limit) == Some(std::cmp::Ordering::Greater);
         let mut flags = 0;
         if warming {
             flags |= DirectFlags::WARMING_UP;

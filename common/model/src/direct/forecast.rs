@@ -12,6 +12,7 @@
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::dot;
+use super::safe::SafePredictor;
 use super::stencil::{self, Stencils};
 use super::unwrap::{wrap_360, Unwrapper};
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED, MAX_STEPS};
@@ -67,8 +68,10 @@ pub struct DirectForecaster {
     horizons: [f64; MAX_REPORTED],
     count: usize,
     phi: [f64; MAX_REGRESSORS],
-    /// The predicted path z_{K+m} − z_K for m = 0..=steps (0 under the hold).
+    /// The predicted path z_{K+m} − z_K for m = 0..=steps (the safe predictor's under a
+    /// fallback).
     path: [f64; MAX_STEPS + 1],
+    safe: SafePredictor,
     rejected: u64,
     stencils: Box<Stencils>,
     /// Samples before φ's short-bank prefix is defined (the estimator publishes only that
@@ -98,6 +101,7 @@ impl DirectForecaster {
             count: horizons_s.len(),
             phi: [0.0; MAX_REGRESSORS],
             path: [0.0; MAX_STEPS + 1],
+            safe: SafePredictor::new(spec),
             rejected: 0,
             stencils: Box::new(Stencils::new(
                 spec.steps,
@@ -131,11 +135,14 @@ impl DirectForecaster {
     }
 
     /// Fills the predicted path (offsets from z_K) at steps 1..=steps, from the model or
-    /// the hold.
-    fn fill_path(&mut self, params: &DirectParams, hold: bool) {
+    /// the safe predictor.
+    fn fill_path(&mut self, params: &DirectParams, safe: bool) {
         let steps = self.spec.steps;
-        if hold {
-            self.path[..=steps].fill(0.0);
+        if safe {
+            let slope = self.safe.slope(&self.regs);
+            for (m, p) in self.path[..=steps].iter_mut().enumerate() {
+                *p = m as f64 * slope;
+            }
             return;
         }
         self.path[0] = 0.0;

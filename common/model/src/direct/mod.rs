@@ -22,8 +22,8 @@
 //! Rate and acceleration at horizon h are derivatives of the least-squares quartic
 //! through the predicted path across horizons h ± w ([`stencil`]); the limits come from
 //! honest a-priori (out-of-sample) residuals of each horizon minus the estimated white
-//! sensor noise; a fallback predictor (hold the last value) takes over, flagged,
-//! whenever the model does worse than it.
+//! sensor noise; a safe predictor ([`safe`]: hold the last value; a heading carries its
+//! rate of turn forward) takes over, flagged, whenever the model does worse than it.
 
 pub mod channel;
 pub mod dispatch;
@@ -32,6 +32,7 @@ pub mod forecast;
 pub mod params;
 pub mod regressors;
 pub mod rls;
+pub mod safe;
 mod solve;
 pub mod spec;
 pub mod stencil;

@@ -14,8 +14,8 @@ impl DirectFlags {
     pub const WARMING_UP: u32 = 1;
     /// The RLS was reset after a failed numerical check.
     pub const RESET: u32 = 4;
-    /// The model did worse than the safe predictor (hold the last value) and the safe
-    /// predictor is in use.
+    /// The model did worse than the safe predictor (hold the last value; a heading
+    /// carries its rate of turn forward, [`super::safe`]) and the safe predictor is in use.
     pub const FALLBACK: u32 = 8;
     /// The sample was rejected (non-finite); the previous predictions are repeated.
     pub const REJECTED: u32 = 16;

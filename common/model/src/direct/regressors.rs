@@ -172,7 +172,7 @@ impl Regressors {
     /// Value at lag `k` (0 = newest, k < MAX_SPAN), relative to the origin; 0 before
     /// the first sample at that lag.
     #[inline]
-    fn lag(&self, k: usize) -> f64 {
+    pub(super) fn lag(&self, k: usize) -> f64 {
         if k >= self.count as usize {
             return 0.0;
         }

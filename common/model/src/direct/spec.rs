@@ -54,6 +54,9 @@ pub struct DirectSpec {
     /// Tolerance (degrees) for the reliability horizon: the longest horizon whose 95 %
     /// half-width stays below it.
     pub tolerance_deg: f64,
+    /// Window (seconds) of the rate of turn that a circular channel's safe predictor
+    /// carries forward ([`super::safe`]); 0 for the hold. Level channels always hold.
+    pub safe_trend_s: f64,
 }
 
 impl DirectSpec {
@@ -83,6 +86,7 @@ impl DirectSpec {
             residual_tau_s: 20.0,
             warmup_s: 30.0,
             tolerance_deg: 0.05,
+            safe_trend_s: 1.0,
         };
         spec.steps = spec.steps_for(h);
         spec
@@ -192,6 +196,13 @@ impl DirectSpec {
             return bad(
                 "short_span_s",
                 format!("{} s is not a positive span", self.short_span_s),
+            );
+        }
+        let max_trend = super::safe::MAX_TREND as f64 * self.dt;
+        if !(self.safe_trend_s.is_finite() && (0.0..=max_trend).contains(&self.safe_trend_s)) {
+            return bad(
+                "safe_trend_s",
+                format!("{} s is not in [0, {max_trend}]", self.safe_trend_s),
             );
         }
         let n = super::regressors::Layout::new(self).count();

@@ -107,8 +107,9 @@ fn drifting_turning_heading_is_unbiased() {
     }
     for k in 2400..n - 20 {
         assert!((0.0..360.0).contains(&preds[k].angle));
-        // The onset of the turn is a change of regime: allow the 60 s adaptation.
-        if (3980..5200).contains(&k) {
+        // The onset of the turn is a change of regime: 15 s to relearn (the error there
+        // is bounded by `a_sudden_turn_is_followed_within_seconds`).
+        if (3980..4300).contains(&k) {
             continue;
         }
         errs.push(wrap_pm180(preds[k].angle - truth(k + 20)));
@@ -117,6 +118,47 @@ fn drifting_turning_heading_is_unbiased() {
     let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
     assert!(mean.abs() < 0.01, "bias {mean}");
     assert!(rms < 0.05, "rms {rms}");
+}
+
+/// The onset of a turn: the model's regressors reach back across it and it fails for a
+/// few seconds; its safe predictor then carries the new rate of turn forward (the hold
+/// would lag by 2 °/s × 1 s), and the model is back once it has relearnt. Measured (1 s
+/// ahead, origins 0–5 / 5–15 / 15–60 s after a sudden 2 °/s turn at 200 s): rms
+/// 0.82 / 0.21 / 0.03°; with the hold as the safe predictor and the 3 s unclipped
+/// fallback decision before it, 3.54 / 1.66 / 0.03° (this test fails there).
+#[test]
+fn a_sudden_turn_is_followed_within_seconds() {
+    let mut ch = channel(true, &[1.0]);
+    let mut noise = Noise(11);
+    let truth = |k: usize| {
+        let t = k as f64 * DT;
+        let turn = if t > 200.0 { 2.0 * (t - 200.0) } else { 0.0 };
+        350.0 + 0.5 * t + turn + 0.8 * (std::f64::consts::TAU * t / 9.0).sin()
+    };
+    let n = 5400;
+    let mut preds = Vec::with_capacity(n);
+    for k in 0..n {
+        let z = (truth(k) + 0.005 * noise.normal()).rem_euclid(360.0);
+        preds.push(ch.step(z)[0]);
+    }
+    let rms = |from: usize, to: usize| {
+        let e2: f64 = (from..to)
+            .map(|k| wrap_pm180(preds[k].angle - truth(k + 20)).powi(2))
+            .sum();
+        (e2 / (to - from) as f64).sqrt()
+    };
+    let (onset, after, settled) = (rms(4000, 4100), rms(4100, 4300), rms(4300, n - 20));
+    eprintln!("rms 1 s ahead: onset {onset:.3}, 5-15 s {after:.3}, 15-60 s {settled:.3}");
+    assert!(onset < 1.5, "onset {onset}");
+    assert!(after < 0.4, "5-15 s after the onset {after}");
+    assert!(settled < 0.08, "15-60 s after the onset {settled}");
+    // The safe predictor was used, flagged, and the model came back.
+    assert!(preds[4100..4300]
+        .iter()
+        .any(|p| p.flags & DirectFlags::FALLBACK != 0));
+    assert!(preds[4400..]
+        .iter()
+        .all(|p| p.flags & DirectFlags::FALLBACK == 0));
 }
 
 /// An AR(2) sea with no sensor noise: the 0.5 s error against the exact optimum √V(l)

@@ -1,0 +1,99 @@
+//! [`SafePredictor`]: what the direct model falls back to when it fails its own checks
+//! (and uses while warming up).
+//!
+//! For an angle that oscillates about a level (pitch, roll, deformations) the safe
+//! predictor is the hold, z_{t+h} = z_t: it cannot diverge. For a heading it is the
+//! current rate of turn carried forward, z_{t+h} = z_t + h·ṙ_t, with ṙ_t the least-squares
+//! slope of the last `safe_trend_s` seconds: a turning ship is exactly when the model
+//! fails (its regressors reach back across the onset of the turn), and the hold would
+//! then lag by the turn rate × h (measured: a 2 °/s turn, 1 s ahead, −2.5° for the 8 s
+//! the model was in fallback; docs/skill.md, *Non-stationary heading*).
+//!
+//! The estimator scores the safe predictor exactly as the forecaster forms it (same
+//! samples, same weights), so its published error variances are the ones in use.
+
+use super::regressors::Regressors;
+use super::DirectSpec;
+
+/// Longest trend window, samples.
+pub const MAX_TREND: usize = 256;
+
+#[derive(Debug, Clone)]
+pub struct SafePredictor {
+    /// w_j: weight of z_{t−j} in the per-sample slope (Σ w_j = 0, Σ −j·w_j = 1).
+    weights: Box<[f64; MAX_TREND]>,
+    /// Window length in samples; 0 for the hold.
+    len: usize,
+}
+
+impl SafePredictor {
+    /// The hold for a level channel; the trend over `spec.safe_trend_s` for a circular one
+    /// (the hold if that is below two samples).
+    pub fn new(spec: &DirectSpec) -> Self {
+        let len = if spec.circular {
+            ((spec.safe_trend_s / spec.dt).round() as usize).min(MAX_TREND)
+        } else {
+            0
+        };
+        let len = if len >= 2 { len } else { 0 };
+        let mut weights = Box::new([0.0; MAX_TREND]);
+        if len > 0 {
+            // Positions x_j = −j; slope = Σ (x_j − x̄) z_j / Σ (x_j − x̄)².
+            let mean = -((len - 1) as f64) / 2.0;
+            let ss: f64 = (0..len).map(|j| (-(j as f64) - mean).powi(2)).sum();
+            for (j, w) in weights.iter_mut().enumerate().take(len) {
+                *w = (-(j as f64) - mean) / ss;
+            }
+        }
+        SafePredictor { weights, len }
+    }
+
+    /// True for the hold (a level channel, or no trend window).
+    pub fn is_hold(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Predicted change per sample ahead (0 for the hold, and until the window is full).
+    pub fn slope(&self, regs: &Regressors) -> f64 {
+        if self.len == 0 || !regs.filled(self.len) {
+            return 0.0;
+        }
+        (0..self.len).map(|j| self.weights[j] * regs.lag(j)).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::regressors::Layout;
+    use super::*;
+
+    fn regs_with(spec: &DirectSpec, z: impl Fn(usize) -> f64, n: usize) -> Regressors {
+        let mut r = Regressors::new(Layout::new(spec));
+        for k in 0..n {
+            r.push(z(k));
+        }
+        r
+    }
+
+    #[test]
+    fn a_level_channel_holds() {
+        let spec = DirectSpec::default_for(0.05, false, 1.0);
+        let safe = SafePredictor::new(&spec);
+        assert!(safe.is_hold());
+        let regs = regs_with(&spec, |k| 0.3 * k as f64, 100);
+        assert_eq!(safe.slope(&regs), 0.0);
+    }
+
+    #[test]
+    fn a_heading_continues_its_rate_of_turn() {
+        let spec = DirectSpec::default_for(0.05, true, 1.0);
+        let safe = SafePredictor::new(&spec);
+        assert!(!safe.is_hold());
+        // 2 °/s = 0.1° per sample, from 123.4°.
+        let regs = regs_with(&spec, |k| 123.4 + 0.1 * k as f64, 100);
+        assert!((safe.slope(&regs) - 0.1).abs() < 1e-12);
+        // Not yet a full window: the hold.
+        let short = regs_with(&spec, |k| 0.1 * k as f64, 5);
+        assert_eq!(safe.slope(&short), 0.0);
+    }
+}
