@@ -491,10 +491,10 @@ impl DirectEstimator {
         for h in 1..=self.steps - self.reach {
             let (r, a) = (self.stencils.rate(h), self.stencils.accel(h));
             let (e, y) = (&self.err[s], &self.hold[s]);
-            let er = stencil::apply(r, |m| e[m]);
-            let ea = stencil::apply(a, |m| e[m]);
-            let yr = stencil::apply(r, |m| y[m]);
-            let ya = stencil::apply(a, |m| y[m]);
+            let er = stencil::apply_slice(r, e);
+            let ea = stencil::apply_slice(a, e);
+            let yr = stencil::apply_slice(r, y);
+            let ya = stencil::apply_slice(a, y);
             self.model_rate[h - 1].push(er * er);
             self.model_accel[h - 1].push(ea * ea);
             self.hold_rate[h - 1].push(yr * yr);

@@ -12,9 +12,29 @@ use super::MAX_REGRESSORS;
 const TRACE_CAP: f64 = 1e4;
 
 /// Σ a_i b_i over the common length.
+///
+/// Four independent partial sums: a single running sum is one chain of dependent adds
+/// (its latency, not the multiplies, set the direct model's cost), and the compiler may
+/// not reassociate floating-point sums by itself. The order is fixed, so estimator and
+/// forecaster (and every process) still get bit-identical results.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
 #[derive(Debug, Clone)]
@@ -73,14 +93,16 @@ impl SharedGain {
             *g = p / den;
         }
         let inv = 1.0 / self.lambda;
+        let rden = 1.0 / den;
         let mut trace = 0.0;
-        for (i, &gi) in gain.iter().enumerate().take(n) {
-            for j in i..n {
-                let v = (self.p[i][j] - gi * self.pphi[j]) * inv;
-                self.p[i][j] = v;
-                self.p[j][i] = v;
+        // Whole rows, contiguous (vectorisable): (Pφ)_i(Pφ)_j is the same product as
+        // (Pφ)_j(Pφ)_i, so P stays exactly symmetric without mirroring each element.
+        let pphi = &self.pphi[..n];
+        for (i, row) in self.p.iter_mut().enumerate().take(n) {
+            for (v, &pj) in row[..n].iter_mut().zip(pphi) {
+                *v = (*v - (pphi[i] * pj) * rden) * inv;
             }
-            trace += self.p[i][i];
+            trace += row[i];
         }
         let cap = TRACE_CAP * self.p0 * n as f64;
         if !trace.is_finite() {

@@ -116,20 +116,10 @@ fn taps(h: usize, w: usize, dt: f64, deriv: usize) -> Taps {
     t
 }
 
-/// Σ w·path(m) over the taps.
-#[inline]
-pub fn apply(t: &Taps, path: impl Fn(usize) -> f64) -> f64 {
-    t.iter().map(|(m, w)| w * path(m)).sum()
-}
-
 /// Σ w·`path[m]` over the taps, the path given as a slice indexed by step.
 #[inline]
 pub fn apply_slice(t: &Taps, path: &[f64]) -> f64 {
-    t.w[..t.len]
-        .iter()
-        .zip(&path[t.first..t.first + t.len])
-        .map(|(w, p)| w * p)
-        .sum()
+    super::rls::dot(&t.w[..t.len], &path[t.first..t.first + t.len])
 }
 
 /// Variance factor of white noise on the path's steps: Σ w².
@@ -151,10 +141,17 @@ mod tests {
         let path: Vec<f64> = (0..=40).map(|m| f(m as f64 * dt)).collect();
         for h in [1usize, 3, 5, 10, 20, 28] {
             let t = h as f64 * dt;
-            let p = |m: usize| path[m];
-            assert!((apply(s.rate(h), p) - fd(t)).abs() < 1e-8, "rate at {h}");
-            assert!((apply(s.accel(h), p) - fdd(t)).abs() < 1e-6, "accel at {h}");
-            assert_eq!(apply_slice(s.accel(h), &path), apply(s.accel(h), p));
+            assert!(
+                (apply_slice(s.rate(h), &path) - fd(t)).abs() < 1e-8,
+                "rate at {h}"
+            );
+            assert!(
+                (apply_slice(s.accel(h), &path) - fdd(t)).abs() < 1e-6,
+                "accel at {h}"
+            );
+            // The taps as (step, weight) pairs give the same sum (up to its order).
+            let plain: f64 = s.accel(h).iter().map(|(m, w)| w * path[m]).sum();
+            assert!((apply_slice(s.accel(h), &path) - plain).abs() < 1e-9 * plain.abs().max(1.0));
             assert!(s.accel(h).iter().all(|(m, _)| (1..=40).contains(&m)));
         }
     }
