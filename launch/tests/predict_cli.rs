@@ -66,7 +66,7 @@ fn output_follows_the_contract_and_equals_the_library() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50")
+        Some("t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50,reliable_s")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
 
@@ -86,8 +86,9 @@ fn output_follows_the_contract_and_equals_the_library() {
             let preds = model.step(z).to_vec();
             if model.is_warm() {
                 first_t.get_or_insert(t);
+                let reliable = swellcast_model::reliable_horizon_s(&preds, 0.05);
                 for p in preds {
-                    expected.push((t, name, p));
+                    expected.push((t, name, p, reliable));
                 }
             }
         }
@@ -96,9 +97,12 @@ fn output_follows_the_contract_and_equals_the_library() {
     assert!(first_t <= 30.0, "warm-up ends at {first_t} s");
     assert_eq!(rows.len(), expected.len());
     assert_eq!(rows.len(), (n - (first_t / DT).round() as usize) * 2 * 3);
-    for (row, (t, name, p)) in rows.iter().zip(&expected) {
+    let mut reliable_seen = 0;
+    for (row, (t, name, p, reliable)) in rows.iter().zip(&expected) {
         let num = |i: usize| row[i].parse::<f64>().unwrap();
-        assert_eq!(row.len(), 10);
+        assert_eq!(row.len(), 11);
+        assert_eq!(num(10), *reliable, "reliability horizon, row {row:?}");
+        reliable_seen += usize::from(*reliable > 0.0);
         assert_eq!((num(0), row[1], num(2)), (*t, *name, p.horizon_s));
         let got = [num(3), num(4), num(5), num(6), num(7), num(8), num(9)];
         let want = [p.angle, p.rate, p.accel, p.lo95, p.hi95, p.lo50, p.hi50];
@@ -107,10 +111,11 @@ fn output_follows_the_contract_and_equals_the_library() {
             assert!((0.0..360.0).contains(&got[0]));
         }
     }
+    assert!(reliable_seen > 0, "some rows are reliable at 0.05°");
     // And the predictions are predictions: the 0.25 s roll forecast tracks the truth.
     let mut se = 0.0;
     let mut count = 0;
-    for (t, name, p) in &expected {
+    for (t, name, p, _) in &expected {
         let k = (t / DT).round() as usize + 5;
         if *name == "roll" && p.horizon_s == 0.25 && k < n {
             se += (p.angle - roll(k)).powi(2);

@@ -11,7 +11,8 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// The exact header of prediction files.
-pub const PREDICTION_HEADER: &str = "t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50";
+pub const PREDICTION_HEADER: &str =
+    "t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50,reliable_s";
 /// The exact header of truth files.
 pub const TRUTH_HEADER: &str = "t,channel,angle,rate,accel";
 
@@ -92,9 +93,12 @@ pub struct PredictionRow<'a> {
     pub hi95: f64,
     pub lo50: f64,
     pub hi50: f64,
+    /// The channel's reliability horizon at `t` (s): the longest horizon whose 95 %
+    /// half-width stays within the tolerance (the same on every horizon's row).
+    pub reliable_s: f64,
 }
 
-/// Writer of `t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50` files.
+/// Writer of `t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50,reliable_s` files.
 pub struct PredictionWriter(CsvFile);
 
 impl PredictionWriter {
@@ -105,7 +109,7 @@ impl PredictionWriter {
     pub fn write(&mut self, r: &PredictionRow) -> io::Result<()> {
         writeln!(
             self.0.out(),
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             Num(r.t),
             r.channel,
             Num(r.horizon),
@@ -115,7 +119,8 @@ impl PredictionWriter {
             Num(r.lo95),
             Num(r.hi95),
             Num(r.lo50),
-            Num(r.hi50)
+            Num(r.hi50),
+            Num(r.reliable_s)
         )
     }
 
@@ -221,6 +226,7 @@ mod tests {
             hi95: 2.0,
             lo50: -1.0,
             hi50: 1.0,
+            reliable_s: 0.75,
         })
         .unwrap();
         w.finish().unwrap();
@@ -230,7 +236,7 @@ mod tests {
         let row = lines.next().unwrap();
         assert_eq!(
             row,
-            "0.30000000000000004,roll,0.5,-0.3333333333333333,0,1e-300,-2,2,-1,1"
+            "0.30000000000000004,roll,0.5,-0.3333333333333333,0,1e-300,-2,2,-1,1,0.75"
         );
         let angle: f64 = row.split(',').nth(3).unwrap().parse().unwrap();
         assert_eq!(angle, -1.0 / 3.0);

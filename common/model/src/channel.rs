@@ -49,6 +49,10 @@ impl ChannelModel {
         self.warm
     }
 
+    pub fn spec(&self) -> &ModelSpec {
+        self.estimator.spec()
+    }
+
     /// The predictions the last [`ChannelModel::step`] returned.
     pub fn predictions(&self) -> &[Prediction] {
         &self.out[..self.n]

@@ -21,6 +21,7 @@ pub mod params;
 pub mod poly;
 pub mod psi;
 pub mod quantile;
+pub mod reliability;
 pub mod rls;
 pub mod spec;
 
@@ -42,5 +43,6 @@ pub use params::{ModelParams, ParamFlags};
 pub use poly::{forecast_path, polynomial_first_node, EventualPolynomial};
 pub use psi::{forecast_variance, psi_weights};
 pub use quantile::{normal_quantile, two_sided_z, Z50, Z95};
+pub use reliability::{reliable_horizon_s, DEFAULT_TOLERANCE_DEG};
 pub use rls::{ArRls, RlsEvent, P0_RELATIVE};
 pub use spec::{ModelKind, ModelSpec, DEFAULT_WARMUP_S, MAX_DIFF, MAX_WARMUP_S};

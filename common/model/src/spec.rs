@@ -72,6 +72,10 @@ pub struct ModelSpec {
     pub p0: Option<f64>,
     /// Warm-up length in seconds (≤ [`MAX_WARMUP_S`]).
     pub warmup_s: f64,
+    /// Tolerance (degrees) of the reliability horizon: the longest horizon whose 95 %
+    /// half-width stays within it ([`crate::reliability`]; the direct model's
+    /// `DirectSpec::tolerance_deg`).
+    pub tolerance_deg: f64,
 }
 
 impl ModelSpec {
@@ -87,6 +91,7 @@ impl ModelSpec {
             circular,
             p0: None,
             warmup_s: DEFAULT_WARMUP_S,
+            tolerance_deg: crate::DEFAULT_TOLERANCE_DEG,
         }
     }
 
@@ -138,6 +143,12 @@ impl ModelSpec {
             return bad(
                 "warmup_s",
                 format!("{} s is not in [0, {MAX_WARMUP_S}]", self.warmup_s),
+            );
+        }
+        if !(self.tolerance_deg.is_finite() && self.tolerance_deg > 0.0) {
+            return bad(
+                "tolerance_deg",
+                format!("{} is not a positive angle", self.tolerance_deg),
             );
         }
         Ok(())

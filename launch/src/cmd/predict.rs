@@ -29,9 +29,10 @@ pub struct Args {
     /// rounded to whole samples, l = round(h/Δt), which must be ≥ 1.
     #[arg(long, value_name = "H[,H…]")]
     pub horizon: String,
-    /// Output file: header `t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50`, one
-    /// row per sample after the warm-up (paper 20 s, direct 30 s), channel (input order) and horizon (given
-    /// order); each row predicts t + horizon from the samples up to and including t.
+    /// Output file: header `t,channel,horizon,angle,rate,accel,lo95,hi95,lo50,hi50,reliable_s`,
+    /// one row per sample after the warm-up (paper 20 s, direct 30 s), channel (input order)
+    /// and horizon (given order); each row predicts t + horizon from the samples up to and
+    /// including t.
     #[arg(long, value_name = "OUT.csv")]
     pub output: PathBuf,
     /// Model: `direct` = direct multi-horizon RLS regressions (issue 5, docs/skill.md);
@@ -52,6 +53,12 @@ pub struct Args {
     /// 20 Hz remembers ~50 s [default: 1].
     #[arg(long, value_name = "L")]
     pub forgetting: Option<String>,
+    /// Tolerance (degrees) of the reliability horizon, the `reliable_s` column: the
+    /// longest horizon whose 95 % half-width stays within it at every shorter horizon
+    /// (direct: over every whole-sample step; paper: over the given horizons) [default:
+    /// 0.05, as the pipeline's `[model] tolerance_deg`].
+    #[arg(long, value_name = "DEG")]
+    pub tolerance: Option<String>,
 }
 
 const AFTER_HELP: &str = "\
@@ -59,7 +66,10 @@ Columns: angle in degrees (wrapped into [0, 360) for yaw/heading), rate in °/s,
 °/s², lo/hi = angle ∓ 1.96·sd (95 %) and ∓ 0.674·sd (50 %) with sd = √V(l) (eqs. 17, 18;
 limits are not wrapped). Rate and acceleration are the derivatives of the forecast's
 eventual polynomial (eq. 14) at the horizon: zero acceleration for p = 2, zero rate for
-p = 1. Bad input exits 2 with `FILE:LINE: message` and writes nothing.
+p = 1 (paper model; the direct model's are derivatives of its predicted path, and its sd
+its own out-of-sample error, docs/skill.md). reliable_s: the channel's reliability horizon
+at t (see --tolerance), the same on each of its rows. Bad input exits 2 with
+`FILE:LINE: message` and writes nothing.
 
 Example:
   swellcast predict --input ship.csv --horizon 0.25,0.5,1.0 --output pred.csv";
@@ -72,6 +82,7 @@ struct Options {
     ar_order: Option<usize>,
     ma_order: Option<usize>,
     forgetting: Option<f64>,
+    tolerance: Option<f64>,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -126,6 +137,7 @@ pub fn run(args: Args) -> CliResult {
             if !model.is_warm() {
                 continue;
             }
+            let reliable_s = model.reliable_horizon_s();
             for p in model.predictions() {
                 out.write(&PredictionRow {
                     t,
@@ -138,6 +150,7 @@ pub fn run(args: Args) -> CliResult {
                     hi95: p.hi95,
                     lo50: p.lo50,
                     hi50: p.hi50,
+                    reliable_s,
                 })
                 .map_err(write_err)?;
                 rows_out += 1;
@@ -205,6 +218,9 @@ fn spec_for(opts: &Options, dt: f64, circular: bool) -> ModelSpec {
     if let Some(l) = opts.forgetting {
         spec.forgetting = l;
     }
+    if let Some(t) = opts.tolerance {
+        spec.tolerance_deg = t;
+    }
     spec
 }
 
@@ -263,6 +279,20 @@ fn parse_options(args: &Args) -> Result<Options, CliError> {
                     .filter(|l| *l > 0.0 && *l <= 1.0)
                     .ok_or_else(|| {
                         CliError::input(format!("--forgetting: `{s}` is not a number in (0, 1]"))
+                    })?,
+            ),
+        },
+        tolerance: match &args.tolerance {
+            None => None,
+            Some(s) => Some(
+                s.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|t| t.is_finite() && *t > 0.0)
+                    .ok_or_else(|| {
+                        CliError::input(format!(
+                            "--tolerance: `{s}` is not a positive angle in degrees"
+                        ))
                     })?,
             ),
         },

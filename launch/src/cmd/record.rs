@@ -121,6 +121,7 @@ fn write_set(p: &PredictionSet, out: &mut PredictionWriter) -> std::io::Result<(
                 hi95: h.hi95,
                 lo50: h.lo50,
                 hi50: h.hi50,
+                reliable_s: ch.reliable_s,
             })?;
         }
     }

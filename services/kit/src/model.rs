@@ -26,6 +26,9 @@ pub fn spec_for(channel: &ChannelPlan, dt: f64) -> Result<ModelSpec, swellcast_m
     if let Some(l) = m.forgetting {
         spec.forgetting = l;
     }
+    if let Some(t) = m.tolerance_deg {
+        spec.tolerance_deg = t;
+    }
     spec.validate()?;
     Ok(spec)
 }

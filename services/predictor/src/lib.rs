@@ -80,17 +80,18 @@ impl Predictor {
         let mut channels = Vec::with_capacity(plan.channels.len());
         let mut names = [[0u8; NAME_LEN]; swellcast_wire::MAX_CHANNELS];
         for (c, ch) in plan.channels.iter().enumerate() {
-            // the reliability tolerance: the plan's, else the direct model's default
-            let dspec = direct_spec_for(ch, plan.dt, &plan.horizons)?;
+            // the reliability tolerance: the plan's, else the default (both specs)
             channels.push(match ch.model.kind {
                 ModelChoice::Paper => ChannelPredictor::Paper(Box::new(paper::PaperChannel::new(
                     &spec_for(ch, plan.dt)?,
                     &plan.horizons,
-                    dspec.tolerance_deg,
                 )?)),
-                ModelChoice::Direct => ChannelPredictor::Direct(Box::new(
-                    direct::DirectChannel::new(&dspec, &plan.horizons)?,
-                )),
+                ModelChoice::Direct => {
+                    ChannelPredictor::Direct(Box::new(direct::DirectChannel::new(
+                        &direct_spec_for(ch, plan.dt, &plan.horizons)?,
+                        &plan.horizons,
+                    )?))
+                }
             });
             names[c] = name::encode(&ch.name);
         }

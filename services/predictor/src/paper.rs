@@ -4,40 +4,27 @@
 use crate::ring::{handover_frames, ParamsRing};
 use swellcast_model::{Forecaster, ModelError, ModelParams, ModelSpec, ParamFlags, Prediction};
 use swellcast_wire::topics::PARAMS_RING;
-use swellcast_wire::{model_kind, quality, ChannelForecast, MAX_HORIZONS};
+use swellcast_wire::{model_kind, quality, ChannelForecast};
 
 pub struct PaperChannel {
     forecaster: Forecaster,
     ring: ParamsRing<ModelParams>,
     initial: ModelParams,
     out: Vec<Prediction>,
-    /// Horizon indices by increasing horizon (for the reliability horizon).
-    by_horizon: [usize; MAX_HORIZONS],
     tolerance_deg: f64,
 }
 
 impl PaperChannel {
-    pub fn new(
-        spec: &ModelSpec,
-        horizons_s: &[f64],
-        tolerance_deg: f64,
-    ) -> Result<Self, ModelError> {
+    pub fn new(spec: &ModelSpec, horizons_s: &[f64]) -> Result<Self, ModelError> {
         // The parameters before any estimate, exactly what ChannelModel hands the
         // forecaster for sample 0.
         let initial = ModelParams::empty(spec.ar_order, spec.ma_order);
-        let mut by_horizon = [0usize; MAX_HORIZONS];
-        let n = horizons_s.len().min(MAX_HORIZONS);
-        for (i, slot) in by_horizon.iter_mut().enumerate().take(n) {
-            *slot = i;
-        }
-        by_horizon[..n].sort_by(|&a, &b| horizons_s[a].total_cmp(&horizons_s[b]));
         Ok(Self {
             forecaster: Forecaster::new(spec, horizons_s)?,
             ring: ParamsRing::new(PARAMS_RING, initial, handover_frames(spec.dt)),
             initial,
             out: vec![Prediction::default(); horizons_s.len()],
-            by_horizon,
-            tolerance_deg,
+            tolerance_deg: spec.tolerance_deg,
         })
     }
 
@@ -71,24 +58,8 @@ impl PaperChannel {
         w.reliable_s = if quality & quality::WARMING_UP != 0 {
             0.0 // σ_a = 0 before an estimate: no horizon is known to be reliable
         } else {
-            self.reliable_horizon()
+            swellcast_model::reliable_horizon_s(&self.out, self.tolerance_deg)
         };
         q
-    }
-
-    /// Longest configured horizon whose 95 % half-width (eq. 18, 1.96·√V(l)) stays
-    /// within the tolerance at it and every shorter configured horizon.
-    fn reliable_horizon(&self) -> f64 {
-        let z95 = swellcast_model::two_sided_z(0.95);
-        let mut best = 0.0;
-        for &i in &self.by_horizon[..self.out.len()] {
-            let p = &self.out[i];
-            if z95 * p.sd <= self.tolerance_deg {
-                best = p.horizon_s;
-            } else {
-                break;
-            }
-        }
-        best
     }
 }

@@ -259,7 +259,7 @@ fn direct_model_equals_any_channel_model_bit_for_bit() {
                 m.is_warm(),
                 "k {k} c {c}"
             );
-            assert_eq!(Some(w.reliable_s), m.reliable_horizon_s(), "k {k} c {c}");
+            assert_eq!(w.reliable_s, m.reliable_horizon_s(), "k {k} c {c}");
             for (h, o) in m.predictions().iter().enumerate() {
                 let x = &w.horizons[h];
                 let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();

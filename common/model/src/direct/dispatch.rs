@@ -46,7 +46,8 @@ impl AnyChannelModel {
             )?))),
             ModelKind::Direct => {
                 let max_h = horizons_s.iter().cloned().fold(0.0, f64::max);
-                let ds = DirectSpec::default_for(spec.dt, spec.circular, max_h);
+                let mut ds = DirectSpec::default_for(spec.dt, spec.circular, max_h);
+                ds.tolerance_deg = spec.tolerance_deg;
                 let channel = DirectChannel::new(&ds, horizons_s).map_err(spec_error)?;
                 Ok(AnyChannelModel::Direct(Box::new(DirectModel {
                     channel,
@@ -89,12 +90,17 @@ impl AnyChannelModel {
         }
     }
 
-    /// Longest horizon (s) whose 95 % half-width is within the tolerance, for the last
-    /// step (direct model; the paper model has none: `None`).
-    pub fn reliable_horizon_s(&self) -> Option<f64> {
+    /// Longest horizon (s) whose 95 % half-width is within the spec's tolerance, for the
+    /// last step: the direct model's over every whole-sample step, the paper model's over
+    /// the configured horizons ([`crate::reliable_horizon_s`]; 0 while warming up, as
+    /// the pipeline's predictor reports it).
+    pub fn reliable_horizon_s(&self) -> f64 {
         match self {
-            AnyChannelModel::Paper(_) => None,
-            AnyChannelModel::Direct(m) => Some(m.reliable_s),
+            AnyChannelModel::Paper(m) if m.is_warm() => {
+                crate::reliable_horizon_s(m.predictions(), m.spec().tolerance_deg)
+            }
+            AnyChannelModel::Paper(_) => 0.0,
+            AnyChannelModel::Direct(m) => m.reliable_s,
         }
     }
 
