@@ -50,6 +50,22 @@ pub fn solve(p: &PredictionSet, roles: &Roles, az: f64, el: f64, out: &mut Point
         .iter()
         .any(|c| c.quality & (quality::STALE_PARAMS | quality::NO_PARAMS) != 0);
     out.flags = stale as u32;
+    // The pointing is only as trustworthy as its least reliable input channel.
+    let used = [
+        roles.roll,
+        roles.pitch,
+        roles.yaw,
+        roles.bow,
+        roles.transverse,
+        roles.mast,
+    ];
+    out.reliable_s = used
+        .iter()
+        .flatten()
+        .filter(|&&c| c < n)
+        .map(|&c| p.channels[c].reliable_s)
+        .reduce(f64::min)
+        .unwrap_or(0.0);
     for h in 0..hn {
         let get = |c: Option<usize>, f: fn(&swellcast_wire::HorizonForecast) -> f64| {
             c.filter(|&c| c < n)
@@ -115,5 +131,13 @@ mod tests {
         assert!((out.azimuth_deg[1] - 30.0).abs() < 1e-9);
         assert!((out.elevation_deg[1] - 20.0).abs() < 1e-9);
         assert_eq!(out.horizon_s[1], 1.0);
+        // The shortest reliability horizon of the channels used (no roles: 0).
+        for (c, r) in [0.8, 0.45, 1.0].into_iter().enumerate() {
+            p.channels[c].reliable_s = r;
+        }
+        solve(&p, &roles, 50.0, 20.0, &mut out);
+        assert_eq!(out.reliable_s, 0.45);
+        solve(&p, &Roles::default(), 50.0, 20.0, &mut out);
+        assert_eq!(out.reliable_s, 0.0);
     }
 }
