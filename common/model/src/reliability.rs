@@ -15,23 +15,21 @@ pub const DEFAULT_TOLERANCE_DEG: f64 = 0.05;
 /// Longest horizon (s) of `preds` (any order, at most [`MAX_HORIZONS`] are looked at)
 /// whose 1.96·sd is ≤ `tolerance_deg` at it and every shorter horizon; 0 if none.
 pub fn reliable_horizon_s(preds: &[Prediction], tolerance_deg: f64) -> f64 {
-    let n = preds.len().min(MAX_HORIZONS);
-    let mut order = [0usize; MAX_HORIZONS];
-    for (i, slot) in order.iter_mut().enumerate().take(n) {
-        *slot = i;
-    }
-    order[..n].sort_unstable_by(|&a, &b| preds[a].horizon_s.total_cmp(&preds[b].horizon_s));
     let z95 = two_sided_z(0.95);
-    let mut best = 0.0;
-    for &i in &order[..n] {
-        let p = &preds[i];
-        if z95 * p.sd <= tolerance_deg {
-            best = p.horizon_s;
-        } else {
-            break;
-        }
-    }
-    best
+    let preds = &preds[..preds.len().min(MAX_HORIZONS)];
+    // The shortest horizon outside the tolerance bounds the answer (no sort: this runs
+    // per sample in the predictor).
+    let within = |p: &Prediction| z95 * p.sd <= tolerance_deg; // false for a NaN sd
+    let first_bad = preds
+        .iter()
+        .filter(|p| !within(p))
+        .map(|p| p.horizon_s)
+        .fold(f64::INFINITY, f64::min);
+    preds
+        .iter()
+        .map(|p| p.horizon_s)
+        .filter(|&h| h < first_bad)
+        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]

@@ -270,33 +270,38 @@ fn parse_options(args: &Args) -> Result<Options, CliError> {
         diff: parse_int(&args.diff, "--diff", MAX_DIFF)?,
         ar_order: parse_int(&args.ar_order, "--ar-order", MAX_AR_ORDER)?,
         ma_order: parse_int(&args.ma_order, "--ma-order", MAX_MA_ORDER)?,
-        forgetting: match &args.forgetting {
-            None => None,
-            Some(s) => Some(
-                s.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|l| *l > 0.0 && *l <= 1.0)
-                    .ok_or_else(|| {
-                        CliError::input(format!("--forgetting: `{s}` is not a number in (0, 1]"))
-                    })?,
-            ),
-        },
-        tolerance: match &args.tolerance {
-            None => None,
-            Some(s) => Some(
-                s.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|t| t.is_finite() && *t > 0.0)
-                    .ok_or_else(|| {
-                        CliError::input(format!(
-                            "--tolerance: `{s}` is not a positive angle in degrees"
-                        ))
-                    })?,
-            ),
-        },
+        forgetting: parse_real(
+            &args.forgetting,
+            "--forgetting",
+            "a number in (0, 1]",
+            |l| l > 0.0 && l <= 1.0,
+        )?,
+        tolerance: parse_real(
+            &args.tolerance,
+            "--tolerance",
+            "a positive angle in degrees",
+            |t| t.is_finite() && t > 0.0,
+        )?,
     })
+}
+
+/// An optional real option value that must satisfy `ok` (described by `what`).
+fn parse_real(
+    v: &Option<String>,
+    flag: &str,
+    what: &str,
+    ok: impl Fn(f64) -> bool,
+) -> Result<Option<f64>, CliError> {
+    match v {
+        None => Ok(None),
+        Some(s) => s
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|&x| ok(x))
+            .map(Some)
+            .ok_or_else(|| CliError::input(format!("{flag}: `{s}` is not {what}"))),
+    }
 }
 
 fn parse_int(v: &Option<String>, flag: &str, max: usize) -> Result<Option<usize>, CliError> {

@@ -15,8 +15,7 @@ pub fn direct_spec_for(
     dt: f64,
     horizons_s: &[f64],
 ) -> Result<DirectSpec, DirectSpecError> {
-    let max_h = horizons_s.iter().cloned().fold(0.0, f64::max);
-    let mut spec = DirectSpec::default_for(dt, channel.circular, max_h);
+    let mut spec = DirectSpec::default_for_horizons(dt, channel.circular, horizons_s);
     if let Some(t) = channel.model.tolerance_deg {
         spec.tolerance_deg = t;
     }

@@ -45,8 +45,7 @@ impl AnyChannelModel {
                 spec, horizons_s,
             )?))),
             ModelKind::Direct => {
-                let max_h = horizons_s.iter().cloned().fold(0.0, f64::max);
-                let mut ds = DirectSpec::default_for(spec.dt, spec.circular, max_h);
+                let mut ds = DirectSpec::default_for_horizons(spec.dt, spec.circular, horizons_s);
                 ds.tolerance_deg = spec.tolerance_deg;
                 let channel = DirectChannel::new(&ds, horizons_s).map_err(spec_error)?;
                 Ok(AnyChannelModel::Direct(Box::new(DirectModel {

@@ -85,11 +85,18 @@ impl DirectSpec {
             forgetting: 0.9998,
             residual_tau_s: 20.0,
             warmup_s: 30.0,
-            tolerance_deg: 0.05,
+            tolerance_deg: crate::DEFAULT_TOLERANCE_DEG,
             safe_trend_s: 1.0,
         };
         spec.steps = spec.steps_for(h);
         spec
+    }
+
+    /// [`Self::default_for`] reporting `horizons_s` (any order): what `swellcast predict`
+    /// and the pipeline both build, so their predictions agree bit for bit.
+    pub fn default_for_horizons(dt: f64, circular: bool, horizons_s: &[f64]) -> Self {
+        let max_h = horizons_s.iter().cloned().fold(0.0, f64::max);
+        Self::default_for(dt, circular, max_h)
     }
 
     /// The steps to estimate for reported horizons up to `max_h` steps: the windows'

@@ -34,13 +34,15 @@ impl Runner {
         horizons: &[f64],
         tune: &[(String, f64)],
     ) -> Result<Self, String> {
-        let max_h = horizons.iter().cloned().fold(0.0, f64::max);
         match model {
             "paper" => ChannelModel::new(&ModelSpec::paper(dt, circular), horizons)
                 .map(|m| Runner::Paper(Box::new(m)))
                 .map_err(|e| e.to_string()),
             "direct" => DirectChannel::new(
-                &tuned(DirectSpec::default_for(dt, circular, max_h), tune)?,
+                &tuned(
+                    DirectSpec::default_for_horizons(dt, circular, horizons),
+                    tune,
+                )?,
                 horizons,
             )
             .map(|m| Runner::Direct(Box::new(m)))
