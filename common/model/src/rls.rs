@@ -306,7 +306,7 @@ impl ArRls {
 
 /// In-place Cholesky R = L Lᵀ into `l` (row-major, lower triangle); false if R is not
 /// numerically positive definite.
-fn cholesky(r: &[f64], l: &mut [f64], m: usize) -> bool {
+pub(crate) fn cholesky(r: &[f64], l: &mut [f64], m: usize) -> bool {
     l.fill(0.0);
     for i in 0..m {
         for j in 0..=i {
@@ -328,7 +328,7 @@ fn cholesky(r: &[f64], l: &mut [f64], m: usize) -> bool {
 }
 
 /// Solves L Lᵀ x = v in place.
-fn cholesky_solve(l: &[f64], v: &mut [f64], m: usize) {
+pub(crate) fn cholesky_solve(l: &[f64], v: &mut [f64], m: usize) {
     for i in 0..m {
         let mut s = v[i];
         for k in 0..i {

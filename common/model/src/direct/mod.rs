@@ -28,6 +28,7 @@
 pub mod channel;
 pub mod dispatch;
 pub mod estimator;
+pub mod family;
 pub mod forecast;
 pub mod params;
 pub mod regressors;

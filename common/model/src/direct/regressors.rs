@@ -74,6 +74,35 @@ impl Layout {
         1 + usize::from(self.level) + (self.dense - 1) + self.kernels
     }
 
+    /// Writes the FIR taps of regressor `i` (φ_i = Σ_k taps[k] z_{t−k}) into `taps`
+    /// (zeroed first; its length must exceed `span`); the constant (i = 0) has none. For
+    /// deriving a known sea's β from its spectrum ([`super::family`]).
+    pub fn taps(&self, i: usize, taps: &mut [f64]) {
+        taps.fill(0.0);
+        let level = usize::from(self.level);
+        if i == 0 || i >= self.count() {
+            return;
+        }
+        taps[0] = 1.0;
+        if i <= level {
+            return;
+        }
+        let k = i - level;
+        if k < self.dense {
+            taps[k] -= 1.0;
+            return;
+        }
+        let j = k - self.dense;
+        let t: [f64; 5] = std::array::from_fn(|q| self.knots[j + q] as f64);
+        let lags = self.knots[j]..self.knots[j + 4];
+        let sum: f64 = lags.clone().map(|l| cubic_bspline(&t, l as f64)).sum();
+        if sum > 0.0 {
+            for l in lags {
+                taps[l] -= cubic_bspline(&t, l as f64) / sum;
+            }
+        }
+    }
+
     /// Knot segments m = 0..segments, lags [c_m, c_{m+1}).
     fn segments(&self) -> usize {
         if self.kernels > 0 {

@@ -1,0 +1,285 @@
+//! Which member of the family produced the last minute of a channel: the maximum of the
+//! *exact* Gaussian likelihood over the grid ([`super::spectrum`]), the scale profiled.
+//!
+//! Why exact: the Whittle (periodogram) likelihood of a 60 s record resolves frequency
+//! only to 2π/60 s, coarser than the peaks it must place; its fits predicted at 1.2–1.37×
+//! (pitch) and 2–3× (roll) the limit where the exact likelihood's were at 1.01–1.03×
+//! (docs/research/adaptation/bayes_bound.py). Why block means: the sea lives below
+//! 0.4 Hz, so the means of blocks of half a second keep its information while cutting
+//! the record to n = 100 values (an O(n²) Durbin–Levinson per shape instead of O(n²) on
+//! 1000 samples); the block means of white noise are white, with variance σ²/d.
+
+use super::spectrum::{self, Shape, GRID_LEN, TN_AXIS, TP_AXIS, ZETA_AXIS};
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Frequency grid of the correlation integrals (rad/s), as in [`super::project`].
+const NU_MIN: f64 = 0.02;
+const NU_MAX: f64 = 6.0;
+const NU_STEP: f64 = 0.002;
+
+/// The grid's block-mean correlations r_d(k), k < blocks, at Hs = 1 (GRID_LEN × blocks),
+/// computed once per process for each (dt, d, blocks): about a second of CPU.
+fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
+    type Cache = Mutex<Vec<((u64, usize, usize), Arc<[f64]>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let key = (dt.to_bits(), d, blocks);
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Ok(c) = cache.lock() {
+        if let Some((_, v)) = c.iter().find(|(k, _)| *k == key) {
+            return v.clone();
+        }
+    }
+    let q = ((NU_MAX - NU_MIN) / NU_STEP).round() as usize + 1;
+    // Per frequency: the block mean's |D(ν)|² times the step, and cos(ν·d·dt).
+    let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
+    for k in 0..q {
+        let w = NU_MIN + k as f64 * NU_STEP;
+        let x = 0.5 * w * dt;
+        let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
+        weight[k] = dir * dir * NU_STEP;
+        step_cos[k] = (w * d as f64 * dt).cos();
+    }
+    let mut out = vec![0.0; GRID_LEN * blocks];
+    for (i, row) in out.chunks_mut(blocks).enumerate() {
+        let shape = spectrum::grid_shape(i);
+        for k in 0..q {
+            let s = shape.density(NU_MIN + k as f64 * NU_STEP) * weight[k];
+            // cos(jx) by the recurrence cos((j+1)x) = 2 cos x cos jx − cos((j−1)x).
+            let (mut prev, mut cur, c2) = (step_cos[k], 1.0, 2.0 * step_cos[k]);
+            for r in row.iter_mut() {
+                *r += s * cur;
+                let next = c2 * cur - prev;
+                prev = cur;
+                cur = next;
+            }
+        }
+    }
+    let v: Arc<[f64]> = out.into();
+    if let Ok(mut c) = cache.lock() {
+        c.push((key, v.clone()));
+    }
+    v
+}
+
+/// The best member found, its profiled scale (Hs² · gain²) and mean.
+#[derive(Debug, Clone, Copy)]
+pub struct Fit {
+    pub index: usize,
+    pub shape: Shape,
+    pub scale2: f64,
+    /// GLS mean of the record (in the units of the samples given to [`BlockFit::fit`]).
+    pub mean: f64,
+    pub loglik: f64,
+}
+
+pub struct BlockFit {
+    d: usize,
+    blocks: usize,
+    corr: Arc<[f64]>,
+    // scratch
+    y: Vec<f64>,
+    gamma: Vec<f64>,
+    phi: Vec<f64>,
+    prev: Vec<f64>,
+    /// Memo of one fit: profile log-likelihood, scale and mean of each shape (NaN: not
+    /// yet).
+    seen: Vec<(f64, f64, f64)>,
+}
+
+impl BlockFit {
+    /// Fits records of `blocks` means of `d` samples at interval `dt`.
+    pub fn new(dt: f64, d: usize, blocks: usize) -> Self {
+        BlockFit {
+            d,
+            blocks,
+            corr: block_correlations(dt, d, blocks),
+            y: vec![0.0; blocks],
+            gamma: vec![0.0; blocks],
+            phi: vec![0.0; blocks],
+            prev: vec![0.0; blocks],
+            seen: vec![(f64::NAN, 0.0, 0.0); GRID_LEN],
+        }
+    }
+
+    /// Samples one fit uses (`blocks · d`).
+    pub fn window(&self) -> usize {
+        self.blocks * self.d
+    }
+
+    /// Fits the newest `window()` samples, `lag(k)` being the sample k steps back (0 =
+    /// newest), with white noise of variance `noise_var`. None if the record is flat.
+    pub fn fit(&mut self, lag: impl Fn(usize) -> f64, noise_var: f64) -> Option<Fit> {
+        let (d, nb) = (self.d, self.blocks);
+        for (b, y) in self.y.iter_mut().enumerate() {
+            // Oldest block first.
+            let first = (nb - 1 - b) * d;
+            *y = (first..first + d).map(&lag).sum::<f64>() / d as f64;
+        }
+        let mean = self.y.iter().sum::<f64>() / nb as f64;
+        let var = self.y.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / nb as f64;
+        let block_noise = noise_var.max(0.0) / d as f64;
+        if !(var.is_finite() && var > 1e-3 * block_noise && var > f64::MIN_POSITIVE) {
+            return None;
+        }
+        self.seen.fill((f64::NAN, 0.0, 0.0));
+        // Coarse pass: every 3rd Tp, every 2nd Tn and ζ.
+        let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
+        for kz in (0..ZETA_AXIS.2).step_by(2) {
+            for kn in (0..TN_AXIS.2).step_by(2) {
+                for kp in (1..TP_AXIS.2).step_by(3) {
+                    let i = spectrum::index(kp, kn, kz);
+                    let ll = self.evaluate(i, var, block_noise).0;
+                    if ll > best[3].0 {
+                        best[3] = (ll, i);
+                        best.sort_by(|a, b| b.0.total_cmp(&a.0));
+                    }
+                }
+            }
+        }
+        // Hill-climb at full resolution from the four best coarse points.
+        let mut top = (f64::NEG_INFINITY, 0usize);
+        for &(ll0, start) in &best {
+            if !ll0.is_finite() {
+                continue;
+            }
+            let (mut here, mut ll) = (start, ll0);
+            loop {
+                let mut step = (ll, here);
+                let (kp, kn, kz) = unindex(here);
+                for dz in -1i64..=1 {
+                    for dn in -1i64..=1 {
+                        for dp in -1i64..=1 {
+                            let (p, n, z) = (kp as i64 + dp, kn as i64 + dn, kz as i64 + dz);
+                            if p < 0
+                                || n < 0
+                                || z < 0
+                                || p >= TP_AXIS.2 as i64
+                                || n >= TN_AXIS.2 as i64
+                                || z >= ZETA_AXIS.2 as i64
+                            {
+                                continue;
+                            }
+                            let i = spectrum::index(p as usize, n as usize, z as usize);
+                            let v = self.evaluate(i, var, block_noise).0;
+                            if v > step.0 {
+                                step = (v, i);
+                            }
+                        }
+                    }
+                }
+                if step.1 == here {
+                    break;
+                }
+                (ll, here) = step;
+            }
+            if ll > top.0 {
+                top = (ll, here);
+            }
+        }
+        if !top.0.is_finite() {
+            return None;
+        }
+        let (loglik, scale2, mean) = self.evaluate(top.1, var, block_noise);
+        Some(Fit {
+            index: top.1,
+            shape: spectrum::grid_shape(top.1),
+            scale2,
+            mean,
+            loglik,
+        })
+    }
+
+    /// Profile log-likelihood of grid shape `i` and its scale: two Durbin–Levinson
+    /// passes, at the moment estimate of the scale and at its likelihood update ĉ = c·Q/n
+    /// (exact when the noise is negligible). Memoised per fit.
+    fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64) {
+        if !self.seen[i].0.is_nan() {
+            return self.seen[i];
+        }
+        let nb = self.blocks;
+        let r0 = self.corr[i * nb];
+        if r0.is_nan() || r0 <= 0.0 {
+            return (f64::NEG_INFINITY, 0.0, 0.0);
+        }
+        let c0 = ((var - block_noise) / r0).max(1e-6 * var / r0);
+        let (ll0, quad, mu0) = self.loglik(i, c0, block_noise);
+        let c1 = c0 * quad / nb as f64;
+        let (ll1, _, mu1) = if c1.is_finite() && c1 > 0.0 {
+            self.loglik(i, c1, block_noise)
+        } else {
+            (f64::NEG_INFINITY, 0.0, 0.0)
+        };
+        let best = if ll1 > ll0 {
+            (ll1, c1, mu1)
+        } else {
+            (ll0, c0, mu0)
+        };
+        self.seen[i] = best;
+        best
+    }
+
+    /// Exact Gaussian log-likelihood (constants dropped) of the block means under
+    /// γ(k) = c·r_i(k) + noise·δ_k with the mean profiled out by generalised least squares,
+    /// its quadratic form Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), and μ̂. Durbin–Levinson: the
+    /// innovations of y and of the vector of ones whiten both at once, O(n²).
+    ///
+    /// Why GLS and not the record's mean: a minute of a narrow-band sea does not average
+    /// out (part cycles), and the family has no power at 0 Hz, so subtracting the
+    /// record's mean leaves an offset the model calls impossible (every fit then ran to
+    /// the grid's longest periods). The GLS mean uses the sea's shape to see through the
+    /// cycles; an unknown mean left to the regressors instead would cost the projected
+    /// predictor 1.12/1.21× on the rough roll (basis.py with a random level).
+    fn loglik(&mut self, i: usize, c: f64, block_noise: f64) -> (f64, f64, f64) {
+        let bad = (f64::NEG_INFINITY, f64::INFINITY, 0.0);
+        let nb = self.blocks;
+        let r = &self.corr[i * nb..(i + 1) * nb];
+        for (g, x) in self.gamma.iter_mut().zip(r) {
+            *g = c * x;
+        }
+        self.gamma[0] += block_noise;
+        let g = &self.gamma;
+        let (phi, prev, y) = (&mut self.phi, &mut self.prev, &self.y);
+        let mut v = g[0];
+        let (mut logdet, mut syy, mut sy1, mut s11) = (v.ln(), y[0] * y[0] / v, y[0] / v, 1.0 / v);
+        for k in 1..nb {
+            // order-k coefficients φ_{k,1..k} from order k − 1
+            let mut acc = g[k];
+            for j in 1..k {
+                acc -= phi[j - 1] * g[k - j];
+            }
+            let kap = acc / v;
+            prev[..k - 1].copy_from_slice(&phi[..k - 1]);
+            for j in 1..k {
+                phi[j - 1] = prev[j - 1] - kap * prev[k - 1 - j];
+            }
+            phi[k - 1] = kap;
+            v *= 1.0 - kap * kap;
+            if v.is_nan() || v <= 0.0 {
+                return bad;
+            }
+            let (mut e, mut e1) = (y[k], 1.0);
+            for j in 1..=k {
+                e -= phi[j - 1] * y[k - j];
+                e1 -= phi[j - 1];
+            }
+            logdet += v.ln();
+            syy += e * e / v;
+            sy1 += e * e1 / v;
+            s11 += e1 * e1 / v;
+        }
+        let mu = sy1 / s11;
+        let quad = (syy - sy1 * mu).max(0.0);
+        if !(quad.is_finite() && mu.is_finite()) {
+            return bad;
+        }
+        (-0.5 * (logdet + quad), quad, mu)
+    }
+}
+
+fn unindex(i: usize) -> (usize, usize, usize) {
+    (
+        i % TP_AXIS.2,
+        (i / TP_AXIS.2) % TN_AXIS.2,
+        i / (TP_AXIS.2 * TN_AXIS.2),
+    )
+}

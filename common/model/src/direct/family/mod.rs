@@ -1,0 +1,102 @@
+//! The family bank: a third source of β for the direct model, derived from a parametric
+//! sea-response spectrum fitted to the last 50 s instead of learnt coefficient by
+//! coefficient.
+//!
+//! Why: after a change of sea state the direct model's banks must relearn 29–54 free
+//! coefficients per horizon from a minute of a narrow-band sea — a few wave groups — and
+//! stayed 1.3–1.8× off the new limit 60–120 s after the change (docs/skill.md,
+//! *Adaptation*). The information is there for a model with few parameters: the
+//! posterior over this family's grid, computed with the exact likelihood of 60 s,
+//! predicts at 1.02–1.03× the true sea's own predictor on the same 60 s
+//! (docs/research/adaptation/bayes_bound.py). The bank fits the family by maximum
+//! likelihood ([`likelihood`]) and projects the fitted spectrum onto a 50 s prefix of φ
+//! ([`project`]: the prefix's best β for that sea, 1.02/1.04× the limit on the rough
+//! preset's pitch and 1.05/1.08× on its roll, docs/research/adaptation/basis.py), so the
+//! wire and the forecaster do not change. The estimator weighs it against the learnt
+//! banks by their out-of-sample errors, so a sea outside the family costs nothing but
+//! the fit.
+
+pub mod likelihood;
+pub mod project;
+pub mod spectrum;
+
+use super::regressors::{Layout, Regressors};
+use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
+use likelihood::{BlockFit, Fit};
+use project::Projector;
+
+/// Seconds of record one fit uses, and the span of φ's prefix the fitted β covers (no
+/// deeper than the record, so the bank can serve as soon as the record is clean).
+pub const FIT_S: f64 = 50.0;
+/// Block length of the likelihood's block means (see [`likelihood`]).
+pub const BLOCK_S: f64 = 0.5;
+
+pub struct FamilyBank {
+    fit: BlockFit,
+    projector: Projector,
+    last: Option<Fit>,
+}
+
+impl FamilyBank {
+    /// None for a heading (not a stationary sea) or when the record does not fit the
+    /// history ring.
+    pub fn new(spec: &DirectSpec) -> Option<Self> {
+        if spec.circular {
+            return None;
+        }
+        let d = ((BLOCK_S / spec.dt).round() as usize).max(1);
+        let blocks = (FIT_S / (d as f64 * spec.dt)).round() as usize;
+        let mut prefix = *spec;
+        prefix.span_s = FIT_S.min(spec.span_s);
+        let layout = Layout::new(&prefix);
+        if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d || !layout.level {
+            return None;
+        }
+        Some(FamilyBank {
+            fit: BlockFit::new(spec.dt, d, blocks),
+            projector: Projector::new(layout, spec.steps, spec.dt),
+            last: None,
+        })
+    }
+
+    /// Samples of clean record a fit needs.
+    pub fn window(&self) -> usize {
+        self.fit.window()
+    }
+
+    /// Regressors of φ's prefix that the bank's β covers.
+    pub fn regressors(&self) -> usize {
+        self.projector.regressors()
+    }
+
+    /// The last fit, if any.
+    pub fn last(&self) -> Option<Fit> {
+        self.last
+    }
+
+    /// Fits the newest `window()` samples of `regs` and writes the fitted sea's β into
+    /// `beta` (regressors beyond the prefix 0). False (β untouched) if the record is
+    /// flat or the projection failed.
+    pub fn refit(
+        &mut self,
+        regs: &Regressors,
+        noise_var: f64,
+        beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
+    ) -> bool {
+        let Some(fit) = self.fit.fit(|k| regs.lag(k), noise_var) else {
+            return false;
+        };
+        let mean = fit.mean + regs.origin();
+        if !self
+            .projector
+            .project(&fit.shape, fit.scale2, noise_var, mean, beta)
+        {
+            return false;
+        }
+        self.last = Some(fit);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests;

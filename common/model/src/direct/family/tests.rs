@@ -1,0 +1,180 @@
+//! The family bank against outside numbers: φ's taps against the regressors themselves,
+//! the projection against the exact lag-domain projection of
+//! docs/research/adaptation/basis.py, and a fit of 50 s against that projection.
+
+use super::spectrum::Shape;
+use super::*;
+use crate::direct::DirectSpec;
+
+const DT: f64 = 0.05;
+/// The rough preset's roll response: Tp 11 s, Tn 9 s, ζ 0.12, Hs 5 m, gain 2.
+const ROLL: Shape = Shape {
+    tp: 11.0,
+    tn: 9.0,
+    zeta: 0.12,
+};
+const SCALE2: f64 = 25.0 * 4.0;
+/// noise_sd² + quantum²/12 of the presets' roll.
+const NOISE_VAR: f64 = 9.083333e-6;
+/// basis.py, "fixture h=10/20": RMS error of the best predictor over the 50 s prefix.
+const EXACT_RMS: [(usize, f64); 2] = [(10, 0.022016), (20, 0.074913)];
+
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// n samples of a Gaussian sea with spectrum SCALE2 · ROLL (random-phase synthesis on a
+/// 0.001 rad/s grid: it repeats after 6283 s) and the same with white noise.
+fn sea(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = Rng(seed);
+    let (lo, step) = (0.1, 0.001);
+    let comps: Vec<(f64, f64, f64)> = (0..3900)
+        .map(|k| {
+            let w = lo + k as f64 * step;
+            let amp = (2.0 * SCALE2 * ROLL.density(w) * step).sqrt();
+            (w, amp, std::f64::consts::TAU * rng.uniform())
+        })
+        .collect();
+    // Rotate each component's phasor by e^{iω dt} per sample instead of calling cos.
+    let mut ph: Vec<(f64, f64)> = comps.iter().map(|c| (c.2.cos(), c.2.sin())).collect();
+    let rot: Vec<(f64, f64)> = comps
+        .iter()
+        .map(|c| ((c.0 * DT).cos(), (c.0 * DT).sin()))
+        .collect();
+    let mut x = Vec::with_capacity(n);
+    for k in 0..n {
+        x.push(comps.iter().zip(&ph).map(|(c, p)| c.1 * p.0).sum::<f64>());
+        for (p, r) in ph.iter_mut().zip(&rot) {
+            *p = (p.0 * r.0 - p.1 * r.1, p.0 * r.1 + p.1 * r.0);
+        }
+        if k % 1000 == 999 {
+            // renormalise the phasors (rounding drift)
+            for p in ph.iter_mut() {
+                let m = (p.0 * p.0 + p.1 * p.1).sqrt();
+                *p = (p.0 / m, p.1 / m);
+            }
+        }
+    }
+    let y = x
+        .iter()
+        .map(|v| v + NOISE_VAR.sqrt() * rng.normal())
+        .collect();
+    (x, y)
+}
+
+fn spec() -> DirectSpec {
+    DirectSpec::default_for(DT, false, 1.0)
+}
+
+/// RMS error of β at horizon h (steps) over origins in `range`, against the truth.
+fn rms(
+    beta: &[[f64; MAX_REGRESSORS]; MAX_STEPS],
+    x: &[f64],
+    y: &[f64],
+    h: usize,
+    range: std::ops::Range<usize>,
+) -> f64 {
+    let layout = Layout::new(&spec());
+    let mut regs = Regressors::new(layout);
+    let mut phi = [0.0; MAX_REGRESSORS];
+    let (mut s, mut count) = (0.0, 0);
+    for t in 0..range.end {
+        regs.push(y[t]);
+        if t >= range.start && t + h < x.len() {
+            regs.fill(&mut phi);
+            let p = y[t]
+                + crate::direct::rls::dot(&beta[h - 1][..layout.count()], &phi[..layout.count()]);
+            s += (p - x[t + h]).powi(2);
+            count += 1;
+        }
+    }
+    (s / count as f64).sqrt()
+}
+
+#[test]
+fn taps_reproduce_phi() {
+    let layout = Layout::new(&spec());
+    let mut regs = Regressors::new(layout);
+    let z = |k: usize| 3.0 + 2.0 * (k as f64 * 0.031).sin() + 0.5 * (k as f64 * 0.47).cos();
+    let end = layout.span + 300;
+    for k in 0..end {
+        regs.push(z(k));
+    }
+    let mut phi = [0.0; MAX_REGRESSORS];
+    regs.fill(&mut phi);
+    let mut taps = vec![0.0; MAX_SPAN];
+    for (i, p) in phi.iter().enumerate().take(layout.count()).skip(1) {
+        layout.taps(i, &mut taps);
+        let v: f64 = taps
+            .iter()
+            .enumerate()
+            .map(|(k, w)| w * z(end - 1 - k))
+            .sum();
+        assert!((v - p).abs() < 1e-9, "regressor {i}: taps {v} vs φ {p}");
+    }
+}
+
+#[test]
+fn projection_predicts_as_the_exact_projection() {
+    let bank = FamilyBank::new(&spec());
+    let mut bank = bank.expect("a level channel at 20 Hz has a family bank");
+    let (x, y) = sea(44_000, 7);
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    assert!(bank
+        .projector
+        .project(&ROLL, SCALE2, NOISE_VAR, 0.0, &mut beta));
+    for (h, exact) in EXACT_RMS {
+        let r = rms(&beta, &x, &y, h, 2_000..44_000);
+        // 2100 s of a narrow-band sea: the sample RMS scatters by a few per cent.
+        assert!(
+            (r / exact - 1.0).abs() < 0.08,
+            "h = {h}: {r} vs exact {exact}"
+        );
+    }
+}
+
+#[test]
+fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
+    let mut bank = FamilyBank::new(&spec()).expect("family bank");
+    let (x, y) = sea(30_000, 11);
+    let mut regs = Regressors::new(*bank.projector.layout());
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    let mut ratio2 = [0.0; 2];
+    let windows = 6;
+    for wi in 0..windows {
+        let end = 2_000 + wi * 1_000;
+        regs = Regressors::new(*regs.layout());
+        for &v in &y[..end] {
+            regs.push(v);
+        }
+        assert!(bank.refit(&regs, NOISE_VAR, &mut beta), "window {wi} fits");
+        let fit = bank.last().expect("a fit");
+        for (k, (h, exact)) in EXACT_RMS.iter().enumerate() {
+            let r = rms(&beta, &x, &y, *h, 10_000..30_000);
+            eprintln!(
+                "window {wi}: Tp {:.2} Tn {:.2} ζ {:.3} scale {:.1}: h = {h} ratio {:.3}",
+                fit.shape.tp,
+                fit.shape.tn,
+                fit.shape.zeta,
+                fit.scale2,
+                r / exact
+            );
+            ratio2[k] += (r / exact).powi(2) / windows as f64;
+        }
+    }
+    // Pooled over the windows (bayes_bound.py: the grid's MAP on 60 s is ~1.02× the true
+    // sea's predictor on average).
+    for (k, r2) in ratio2.iter().enumerate() {
+        assert!(r2.sqrt() < 1.10, "horizon {k}: pooled ratio {}", r2.sqrt());
+    }
+}
