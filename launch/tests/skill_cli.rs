@@ -124,12 +124,14 @@ fn heading_near_its_increment_limit_and_calibrated() {
     }
 }
 
-/// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 200 s; the window 120–180 s
-/// after the change. Measured: angle/limit pitch 1.14/1.28, roll 1.28/1.51 (0.5/1.0 s) —
-/// the 1.2× within 60 s is not met (docs/skill.md); these bounds catch a
-/// regression of the change detection or the forgetting.
+/// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 200 s; the window 60–120 s
+/// after the change, the "within 1.2× in ≤ 60 s". Without the family bank pitch
+/// was at 1.30/1.57 and roll at 1.46/1.80 (0.5/1.0 s) there; with it (docs/skill.md)
+/// pitch meets the target and roll is close to it, so pitch is held to the target and roll
+/// to a regression bound. The limits may be wide right after a change (their 20 s memory
+/// still holds the errors of the first minute), never narrow.
 #[test]
-fn change_of_sea_state_is_followed() {
+fn change_of_sea_state_is_followed_within_a_minute() {
     let v = skill(&[
         "--sea",
         "moderate",
@@ -138,11 +140,11 @@ fn change_of_sea_state_is_followed() {
         "--change-at",
         "200",
         "--skip",
-        "120",
+        "60",
         "--window",
         "60",
         "--duration",
-        "400",
+        "320",
         "--horizon",
         "0.5,1.0",
         "--channel",
@@ -154,14 +156,15 @@ fn change_of_sea_state_is_followed() {
     assert_eq!(direct.len(), 4);
     for r in direct {
         let a = num(r, "ratio", Some(0));
+        let bound = if r["channel"] == "pitch" { 1.2 } else { 1.3 };
         assert!(
-            a < 1.65,
-            "{} at {} s: angle/limit {a}",
+            a < bound,
+            "{} at {} s: angle/limit {a} (bound {bound})",
             r["channel"],
             r["horizon_s"]
         );
         let c95 = num(r, "cover95", None);
-        assert!((0.9..=0.99).contains(&c95), "cov95 {c95}");
+        assert!(c95 >= 0.9, "cov95 {c95}");
     }
 }
 

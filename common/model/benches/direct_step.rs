@@ -28,7 +28,10 @@ fn roll() -> Vec<f64> {
 }
 
 fn direct(h: &[f64]) -> DirectChannel {
-    let spec = DirectSpec::default_for(DT, false, 1.0);
+    direct_with(h, DirectSpec::default_for(DT, false, 1.0))
+}
+
+fn direct_with(h: &[f64], spec: DirectSpec) -> DirectChannel {
     let mut m = DirectChannel::new(&spec, h).expect("default spec");
     // Past warm-up and settling so the model (not the hold) path is timed.
     for &z in roll().iter().take(4000) {
@@ -69,10 +72,18 @@ fn bench(c: &mut Criterion) {
 fn ratio_report() {
     let z = roll();
     let n = 200_000usize;
-    let mut best = [f64::MAX; 3];
+    let mut best = [f64::MAX; 4];
+    let no_family = DirectSpec {
+        family_s: 0.0,
+        ..DirectSpec::default_for(DT, false, 1.0)
+    };
     for _ in 0..5 {
-        for (slot, h) in [(0, &H10[..]), (1, &H3[..])] {
-            let mut m = direct(h);
+        for (slot, h, spec) in [
+            (0, &H10[..], DirectSpec::default_for(DT, false, 1.0)),
+            (1, &H3[..], DirectSpec::default_for(DT, false, 1.0)),
+            (3, &H10[..], no_family),
+        ] {
+            let mut m = direct_with(h, spec);
             let t = Instant::now();
             for k in 0..n {
                 black_box(m.step(black_box(z[k & (z.len() - 1)]))[0].angle);
@@ -89,13 +100,16 @@ fn ratio_report() {
     println!(
         "\nratio report ({n} samples, best of 5): direct 10 horizons {:.0} ns/sample/channel, \
          direct 3 horizons {:.0} ns, paper 3 horizons {:.0} ns; direct10/paper {:.1}×, \
-         direct3/paper {:.1}×; budget 20 000 ns → direct 10 horizons uses {:.0} %",
+         direct3/paper {:.1}×; budget 20 000 ns → direct 10 horizons uses {:.0} %; \
+         without the family bank {:.0} ns (family bank costs {:.2}×)",
         best[0],
         best[1],
         best[2],
         best[0] / best[2],
         best[1] / best[2],
-        100.0 * best[0] / 20_000.0
+        100.0 * best[0] / 20_000.0,
+        best[3],
+        best[0] / best[3]
     );
 }
 

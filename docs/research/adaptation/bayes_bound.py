@@ -22,6 +22,11 @@ past, within 0.6 % of the full limit, spectra.py). Variants:
   learnt    as unknown, but the prior over (Tn, ζ) is the posterior from 250 s of the
             moderate sea just before the change (Whittle likelihood, Hann taper, exact
             expected periodogram; its Tp and Hs unknown)
+  unknown N Hz   as unknown, the exact likelihood of the means of blocks of 20/N samples
+            (what the estimator's family bank computes)
+
+Grid: Tp 5.9–16.3 s (4.5 % steps), Tn and ζ around the preset's (10 % and 40 % steps),
+Hs 0.71 / 1 / 1.41 × the sea's. The MAP rows use the grid's maximum instead of the mean.
 
     python3 bayes_bound.py roll 100 [seed]      # channel, windows
 """

@@ -2,8 +2,10 @@
 //! process runs it and publishes [`DirectParams`]).
 //!
 //! Two banks of coefficients run side by side: the long bank over every regressor and
-//! the short bank over the prefix of φ that spans 10 s; the published β is their
-//! per-horizon convex combination (Bates–Granger weights, `Combination`).
+//! the short bank over the prefix of φ that spans 10 s; a third, the family bank
+//! ([`super::family`]), derives β from a sea-response spectrum fitted to the last 50 s.
+//! The published β is their per-horizon convex combination (Bates–Granger weights,
+//! `Combination`: family against short, that pair against long).
 //!
 //! Per sample t: (1) record the out-of-sample predictions of every horizon by both banks
 //! and their combination, made with parameters through t − 1 as the forecaster makes
@@ -20,6 +22,7 @@
 //! minus the white sensor noise that the measured target contains (noise variance
 //! estimated as E[(Δ³z)²]/20: Δ³ of a 20 Hz sea is dominated by the noise).
 
+use super::family::FamilyBank;
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::{dot, SharedGain};
@@ -67,6 +70,26 @@ const RELEARN_S: f64 = 30.0;
 const SETTLE_S: f64 = 10.0;
 /// Memory (seconds) of the error moments that weigh the long and the short bank.
 const COMBINE_TAU_S: f64 = 30.0;
+/// The family bank refits every FAMILY_REFIT_S for FAMILY_ADAPT_S after a change (or the
+/// start), then every FAMILY_STEADY_REFIT_S (a fit climbing from the last one costs ~2 ms
+/// on the development VM, a search of the whole grid ~20 ms).
+const FAMILY_REFIT_S: f64 = 10.0;
+const FAMILY_ADAPT_S: f64 = 120.0;
+const FAMILY_STEADY_REFIT_S: f64 = 60.0;
+/// The family bank's record starts this long after a detected change: the detection
+/// fires at the first large errors, while the sea is still passing from one state to the
+/// other (a fit across that transition is wild: measured Tp 16 s, 40× the power, for the
+/// rough sea's 11 s).
+const FAMILY_SETTLE_S: f64 = 5.0;
+/// A refit of a bank whose weight had fallen below this starts its evidence afresh: a
+/// wild fit (a sea outside the family, the passage between two seas) would otherwise keep
+/// a good successor out for minutes of the 30 s memory.
+const FAMILY_REJECTED: f64 = 0.05;
+/// The family bank is published only once its errors have been scored for about this
+/// long (its combination's weight of evidence): a fit of a sea outside the family (two
+/// pure sines, measured) could otherwise be published at full weight before its first
+/// error arrives, and its errors tripped the RLS reset.
+const FAMILY_EVIDENCE_S: f64 = 3.0;
 
 /// Out-of-sample error moments of the two banks at one horizon, and the convex weight
 /// of the long bank that minimises the combined error variance (Bates–Granger):
@@ -171,6 +194,21 @@ pub struct DirectEstimator {
     short_span: usize,
     beta_long: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     beta_short: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
+    /// The family bank ([`super::family`], level channels with `family_s` > 0): β of
+    /// the parametric sea fitted to the last `family_s` of clean record, over the first
+    /// `n_family` regressors. It is weighed against the short bank first (`combine_family`,
+    /// weight `family_weight`); that pair is then weighed against the long bank
+    /// (`combine`), so the published β stays one β over φ.
+    family: Option<Box<FamilyBank>>,
+    n_family: usize,
+    beta_family: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
+    family_ready: bool,
+    combine_family: [Combination; MAX_STEPS],
+    family_weight: [f64; MAX_STEPS],
+    /// First sample of the current sea (the start, or the last detected change): the
+    /// family bank fits only samples from here on.
+    clean_from: u64,
+    next_fit: u64,
     combine: [Combination; MAX_STEPS],
     /// The long bank's weight in the published β, per horizon.
     weight: [f64; MAX_STEPS],
@@ -184,6 +222,10 @@ pub struct DirectEstimator {
     pred: Box<[[f64; MAX_STEPS]; RING]>,
     pred_long: Box<[[f64; MAX_STEPS]; RING]>,
     pred_short: Box<[[f64; MAX_STEPS]; RING]>,
+    pred_family: Box<[[f64; MAX_STEPS]; RING]>,
+    /// The family/short pair's prediction (what the long bank is weighed against).
+    pred_pair: Box<[[f64; MAX_STEPS]; RING]>,
+    family_valid: [bool; RING],
     err: Box<[[f64; MAX_STEPS + 1]; RING]>,
     /// Errors of the safe predictor ([`SafePredictor`]; the hold for a level channel).
     hold: Box<[[f64; MAX_STEPS + 1]; RING]>,
@@ -243,6 +285,10 @@ impl DirectEstimator {
         params.n = n as u16;
         params.steps = spec.steps as u16;
         let warm = (spec.warmup_s / spec.dt).round() as u64;
+        let family = FamilyBank::new(spec).map(Box::new);
+        let n_family = family.as_ref().map_or(0, |f| f.regressors());
+        let first_fit = family.as_ref().map_or(u64::MAX, |f| f.window() as u64);
+        let combine = Combination::new((spec.dt / COMBINE_TAU_S).min(1.0));
         Ok(DirectEstimator {
             spec: *spec,
             layout,
@@ -263,7 +309,15 @@ impl DirectEstimator {
             short_span,
             beta_long: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             beta_short: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
-            combine: [Combination::new((spec.dt / COMBINE_TAU_S).min(1.0)); MAX_STEPS],
+            family,
+            n_family,
+            beta_family: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+            family_ready: false,
+            combine_family: [combine; MAX_STEPS],
+            family_weight: [0.0; MAX_STEPS],
+            clean_from: 0,
+            next_fit: first_fit,
+            combine: [combine; MAX_STEPS],
             weight: [1.0; MAX_STEPS],
             phi: Box::new([[0.0; MAX_REGRESSORS]; RING]),
             gain: Box::new([[0.0; MAX_REGRESSORS]; RING]),
@@ -273,6 +327,9 @@ impl DirectEstimator {
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_long: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_short: Box::new([[0.0; MAX_STEPS]; RING]),
+            pred_family: Box::new([[0.0; MAX_STEPS]; RING]),
+            pred_pair: Box::new([[0.0; MAX_STEPS]; RING]),
+            family_valid: [false; RING],
             err: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             hold: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             safe_slope: [0.0; RING],
@@ -361,7 +418,7 @@ impl DirectEstimator {
         let ready = self.regs.filled(self.short_span);
         if ready {
             self.regs.fill(&mut self.scratch);
-            let (n, ns) = (self.n, self.n_short);
+            let (n, ns, nf) = (self.n, self.n_short, self.n_family);
             for h in 0..self.steps {
                 // A frozen long bank's predictions are not published nor scored.
                 let pl = if self.quarantine_left == 0 {
@@ -370,13 +427,22 @@ impl DirectEstimator {
                     0.0
                 };
                 let ps = dot(&self.beta_short[h][..ns], &self.scratch[..ns]);
+                let pf = if self.family_ready {
+                    dot(&self.beta_family[h][..nf], &self.scratch[..nf])
+                } else {
+                    0.0
+                };
                 // = params.beta[h]·φ, the forecaster's prediction (up to rounding).
-                let w = self.weight[h];
-                self.pred[slot][h] = w * pl + (1.0 - w) * ps;
+                let (w, u) = (self.weight[h], self.family_weight[h]);
+                let pair = u * pf + (1.0 - u) * ps;
+                self.pred[slot][h] = w * pl + (1.0 - w) * pair;
                 self.pred_long[slot][h] = pl;
                 self.pred_short[slot][h] = ps;
+                self.pred_family[slot][h] = pf;
+                self.pred_pair[slot][h] = pair;
             }
         }
+        self.family_valid[slot] = ready && self.family_ready;
 
         // (2) targets that arrived with z_t: score and update β_h.
         let mut finite = true;
@@ -404,9 +470,15 @@ impl DirectEstimator {
             }
             let phi = &self.phi[s];
             // Origins of the current long bank only (not frozen, made after its restart).
+            if self.family_valid[s] {
+                self.combine_family[h - 1].push(
+                    y - self.pred_family[s][h - 1],
+                    y - self.pred_short[s][h - 1],
+                );
+            }
             if self.quarantine_left == 0 && t - h as u64 >= self.long_from {
                 self.combine[h - 1]
-                    .push(y - self.pred_long[s][h - 1], y - self.pred_short[s][h - 1]);
+                    .push(y - self.pred_long[s][h - 1], y - self.pred_pair[s][h - 1]);
                 finite &= rls_step(&mut self.beta_long[h - 1][..self.n], phi, &self.gain[s], y);
             }
             let ns = self.n_short;
@@ -436,6 +508,7 @@ impl DirectEstimator {
             self.hold[slot][0] = 0.0;
         }
         self.valid[slot] = ready;
+        self.refit_family();
 
         // (4) origin t − H is complete: rate and acceleration errors.
         if t >= self.steps as u64 {
@@ -452,10 +525,10 @@ impl DirectEstimator {
         &self.params
     }
 
-    /// β_h = w_h β_long,h + (1 − w_h) β_short,h (the short bank's missing regressors
-    /// have coefficient 0).
+    /// β_h = w_h β_long,h + (1 − w_h)(u_h β_family,h + (1 − u_h) β_short,h) (a bank's
+    /// missing regressors have coefficient 0; u_h = 0 until the family bank has a fit).
     fn publish_beta(&mut self) {
-        let (n, ns) = (self.n, self.n_short);
+        let (n, ns, nf) = (self.n, self.n_short, self.n_family);
         let short_only = self.quarantine_left > 0 || self.relearn_left > 0;
         for h in 0..self.steps {
             let w = if short_only {
@@ -463,19 +536,96 @@ impl DirectEstimator {
             } else {
                 self.combine[h].weight()
             };
+            let c = &self.combine_family[h];
+            let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
+            let u = if self.family_ready && c.s11.weight >= evidence {
+                // Non-finite moments (a wild fit) give the bank no weight.
+                let u = c.weight();
+                if c.s11.mean.is_finite() && c.s12.mean.is_finite() {
+                    u
+                } else {
+                    0.0
+                }
+            } else {
+                0.0
+            };
             self.weight[h] = w;
-            let (b, l, sh) = (
+            self.family_weight[h] = u;
+            let (b, l, sh, fa) = (
                 &mut self.params.beta[h],
                 &self.beta_long[h],
                 &self.beta_short[h],
+                &self.beta_family[h],
             );
-            for j in 0..ns {
-                b[j] = w * l[j] + (1.0 - w) * sh[j];
-            }
-            for j in ns..n {
-                b[j] = w * l[j];
+            for j in 0..n {
+                let s = if j < ns { sh[j] } else { 0.0 };
+                let f = if j < nf { fa[j] } else { 0.0 };
+                b[j] = w * l[j] + (1.0 - w) * (u * f + (1.0 - u) * s);
             }
         }
+    }
+
+    /// Refits the family bank when due: every FAMILY_REFIT_S once `family_s` of the
+    /// current sea is recorded, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S.
+    fn refit_family(&mut self) {
+        let Some(bank) = self.family.as_mut() else {
+            return;
+        };
+        let done = self.t + 1;
+        if done < self.next_fit
+            || done < self.clean_from
+            || ((done - self.clean_from) as usize) < bank.window()
+        {
+            return;
+        }
+        let noise = self.noise.mean.max(0.0);
+        let rejected = self
+            .family_weight
+            .iter()
+            .take(self.steps)
+            .all(|u| *u < FAMILY_REJECTED);
+        if bank.refit(&self.regs, noise, &mut self.beta_family) {
+            if !self.family_ready || rejected {
+                for c in self.combine_family.iter_mut() {
+                    *c = Combination::new(c.s11.alpha);
+                }
+            }
+            self.family_ready = true;
+            if let Some(f) = bank.last() {
+                tracing::debug!(
+                    through = self.t,
+                    tp = f.shape.tp,
+                    tn = f.shape.tn,
+                    zeta = f.shape.zeta,
+                    scale2 = f.scale2,
+                    weight_1s = self.family_weight[(self.steps - self.reach).saturating_sub(1)],
+                    long_weight_1s = self.weight[(self.steps - self.reach).saturating_sub(1)],
+                    "family bank refit"
+                );
+            }
+        }
+        let adapting = done - self.clean_from < (FAMILY_ADAPT_S / self.spec.dt) as u64;
+        let every = if adapting {
+            FAMILY_REFIT_S
+        } else {
+            FAMILY_STEADY_REFIT_S
+        };
+        self.next_fit = done + (every / self.spec.dt).round() as u64;
+    }
+
+    /// The current sea starts at sample `t`: the family bank's fits wait for a clean
+    /// record of it.
+    fn new_sea(&mut self, t: u64) {
+        if let Some(bank) = self.family.as_mut() {
+            bank.forget();
+        }
+        self.clean_from = t;
+        self.family_ready = false;
+        self.family_weight = [0.0; MAX_STEPS];
+        self.next_fit = self
+            .family
+            .as_ref()
+            .map_or(u64::MAX, |f| t + f.window() as u64);
     }
 
     fn noise_update(&mut self, z: f64) {
@@ -518,12 +668,14 @@ impl DirectEstimator {
             self.rls.reset();
             self.rls_short.reset();
             (self.quarantine_left, self.relearn_left, self.long_from) = (0, 0, self.t);
+            self.new_sea(self.t);
             for b in self
                 .params
                 .beta
                 .iter_mut()
                 .chain(self.beta_long.iter_mut())
                 .chain(self.beta_short.iter_mut())
+                .chain(self.beta_family.iter_mut())
             {
                 b.fill(0.0);
             }
@@ -615,6 +767,7 @@ impl DirectEstimator {
                 "direct model: change of sea state detected"
             );
             self.change_left = (CHANGE_HOLD_S / self.spec.dt) as u64;
+            self.new_sea(self.t + (FAMILY_SETTLE_S / self.spec.dt) as u64);
             let fast = 1.0 - self.spec.dt / CHANGE_FORGETTING_TAU_S;
             self.rls_short
                 .set_forgetting(fast.min(self.spec.forgetting));

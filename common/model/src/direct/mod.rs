@@ -16,8 +16,9 @@
 //! with point lags; by least squares on 4-hour series, worst 1 s roll of four seas 1.20×
 //! with the earlier box means and 1.05× with the splines, docs/skill.md).
 //! Two banks of coefficients — all regressors, and the prefix that spans 10 s — are
-//! estimated side by side and combined per horizon by their recent errors
-//! ([`estimator`]).
+//! estimated side by side, a third is derived from a parametric sea spectrum fitted to
+//! the last 50 s ([`family`]: what makes a change of sea state followed within a
+//! minute), and they are combined per horizon by their recent errors ([`estimator`]).
 //!
 //! Rate and acceleration at horizon h are derivatives of the least-squares quartic
 //! through the predicted path across horizons h ± w ([`stencil`]); the limits come from

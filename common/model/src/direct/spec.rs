@@ -57,6 +57,9 @@ pub struct DirectSpec {
     /// Window (seconds) of the rate of turn that a circular channel's safe predictor
     /// carries forward ([`super::safe`]); 0 for the hold. Level channels always hold.
     pub safe_trend_s: f64,
+    /// Seconds of record the family bank fits ([`super::family`]); also the span of φ's
+    /// prefix it covers. 0 turns the bank off. Level channels only.
+    pub family_s: f64,
 }
 
 impl DirectSpec {
@@ -87,6 +90,7 @@ impl DirectSpec {
             warmup_s: 30.0,
             tolerance_deg: crate::DEFAULT_TOLERANCE_DEG,
             safe_trend_s: 1.0,
+            family_s: 50.0,
         };
         spec.steps = spec.steps_for(h);
         spec
@@ -210,6 +214,18 @@ impl DirectSpec {
             return bad(
                 "safe_trend_s",
                 format!("{} s is not in [0, {max_trend}]", self.safe_trend_s),
+            );
+        }
+        let max_family = (MAX_SPAN - 1) as f64 * self.dt;
+        if !(self.family_s == 0.0
+            || (self.family_s.is_finite() && (10.0..=max_family).contains(&self.family_s)))
+        {
+            return bad(
+                "family_s",
+                format!(
+                    "{} s is neither 0 (off) nor in [10, {max_family}]",
+                    self.family_s
+                ),
             );
         }
         let n = super::regressors::Layout::new(self).count();

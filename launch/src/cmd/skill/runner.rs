@@ -109,6 +109,7 @@ fn tuned(mut spec: DirectSpec, tune: &[(String, f64)]) -> Result<DirectSpec, Str
             "residual_tau_s" => spec.residual_tau_s = *v,
             "warmup_s" => spec.warmup_s = *v,
             "safe_trend_s" => spec.safe_trend_s = *v,
+            "family_s" => spec.family_s = *v,
             other => return Err(format!("--tune: unknown key `{other}`")),
         }
     }

@@ -29,23 +29,47 @@ fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
             return v.clone();
         }
     }
-    let q = ((NU_MAX - NU_MIN) / NU_STEP).round() as usize + 1;
-    // Per frequency: the block mean's |D(ν)|² times the step, and cos(ν·d·dt).
-    let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
-    for k in 0..q {
-        let w = NU_MIN + k as f64 * NU_STEP;
-        let x = 0.5 * w * dt;
-        let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
-        weight[k] = dir * dir * NU_STEP;
-        step_cos[k] = (w * d as f64 * dt).cos();
-    }
+    let quad = Quadrature::new(dt, d);
     let mut out = vec![0.0; GRID_LEN * blocks];
     for (i, row) in out.chunks_mut(blocks).enumerate() {
-        let shape = spectrum::grid_shape(i);
+        quad.correlation(&spectrum::grid_shape(i), row);
+    }
+    let v: Arc<[f64]> = out.into();
+    if let Ok(mut c) = cache.lock() {
+        c.push((key, v.clone()));
+    }
+    v
+}
+
+/// The block-mean correlation integral r_d(k) = ∫ S(ν) |D(ν)|² cos(ν k d dt) dν on the
+/// uniform frequency grid, D the block mean's transfer function.
+struct Quadrature {
+    /// Per frequency: |D(ν)|² times the step, and cos(ν·d·dt).
+    weight: Vec<f64>,
+    step_cos: Vec<f64>,
+}
+
+impl Quadrature {
+    fn new(dt: f64, d: usize) -> Self {
+        let q = ((NU_MAX - NU_MIN) / NU_STEP).round() as usize + 1;
+        let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
         for k in 0..q {
-            let s = shape.density(NU_MIN + k as f64 * NU_STEP) * weight[k];
+            let w = NU_MIN + k as f64 * NU_STEP;
+            let x = 0.5 * w * dt;
+            let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
+            weight[k] = dir * dir * NU_STEP;
+            step_cos[k] = (w * d as f64 * dt).cos();
+        }
+        Quadrature { weight, step_cos }
+    }
+
+    /// r_d(k) of `shape` at Hs = 1 into `row` (k < row.len()).
+    fn correlation(&self, shape: &Shape, row: &mut [f64]) {
+        row.fill(0.0);
+        for (k, (wt, sc)) in self.weight.iter().zip(&self.step_cos).enumerate() {
+            let s = shape.density(NU_MIN + k as f64 * NU_STEP) * wt;
             // cos(jx) by the recurrence cos((j+1)x) = 2 cos x cos jx − cos((j−1)x).
-            let (mut prev, mut cur, c2) = (step_cos[k], 1.0, 2.0 * step_cos[k]);
+            let (mut prev, mut cur, c2) = (*sc, 1.0, 2.0 * sc);
             for r in row.iter_mut() {
                 *r += s * cur;
                 let next = c2 * cur - prev;
@@ -54,11 +78,6 @@ fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
             }
         }
     }
-    let v: Arc<[f64]> = out.into();
-    if let Ok(mut c) = cache.lock() {
-        c.push((key, v.clone()));
-    }
-    v
 }
 
 /// The best member found, its profiled scale (Hs² · gain²) and mean.
@@ -69,6 +88,8 @@ pub struct Fit {
     pub scale2: f64,
     /// GLS mean of the record (in the units of the samples given to [`BlockFit::fit`]).
     pub mean: f64,
+    /// Its variance (the sea's shape known).
+    pub mean_var: f64,
     pub loglik: f64,
 }
 
@@ -81,9 +102,9 @@ pub struct BlockFit {
     gamma: Vec<f64>,
     phi: Vec<f64>,
     prev: Vec<f64>,
-    /// Memo of one fit: profile log-likelihood, scale and mean of each shape (NaN: not
-    /// yet).
-    seen: Vec<(f64, f64, f64)>,
+    /// Memo of one fit: profile log-likelihood, scale, mean and the mean's variance of
+    /// each shape (NaN: not yet).
+    seen: Vec<(f64, f64, f64, f64)>,
 }
 
 impl BlockFit {
@@ -97,7 +118,7 @@ impl BlockFit {
             gamma: vec![0.0; blocks],
             phi: vec![0.0; blocks],
             prev: vec![0.0; blocks],
-            seen: vec![(f64::NAN, 0.0, 0.0); GRID_LEN],
+            seen: vec![(f64::NAN, 0.0, 0.0, 0.0); GRID_LEN],
         }
     }
 
@@ -108,7 +129,14 @@ impl BlockFit {
 
     /// Fits the newest `window()` samples, `lag(k)` being the sample k steps back (0 =
     /// newest), with white noise of variance `noise_var`. None if the record is flat.
-    pub fn fit(&mut self, lag: impl Fn(usize) -> f64, noise_var: f64) -> Option<Fit> {
+    /// `warm`: a grid point to climb from instead of the coarse pass (the previous fit of
+    /// the same sea: a tenth of the cost).
+    pub fn fit(
+        &mut self,
+        lag: impl Fn(usize) -> f64,
+        noise_var: f64,
+        warm: Option<usize>,
+    ) -> Option<Fit> {
         let (d, nb) = (self.d, self.blocks);
         for (b, y) in self.y.iter_mut().enumerate() {
             // Oldest block first.
@@ -121,14 +149,17 @@ impl BlockFit {
         if !(var.is_finite() && var > 1e-3 * block_noise && var > f64::MIN_POSITIVE) {
             return None;
         }
-        self.seen.fill((f64::NAN, 0.0, 0.0));
+        self.seen.fill((f64::NAN, 0.0, 0.0, 0.0));
         // Coarse pass: every 3rd Tp, every 2nd Tn and ζ.
         let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
-        for kz in (0..ZETA_AXIS.2).step_by(2) {
+        if let Some(i) = warm.filter(|i| *i < GRID_LEN) {
+            best[0] = (self.evaluate(i, var, block_noise).0, i);
+        }
+        for kz in (0..ZETA_AXIS.2).step_by(2).filter(|_| warm.is_none()) {
             for kn in (0..TN_AXIS.2).step_by(2) {
                 for kp in (1..TP_AXIS.2).step_by(3) {
                     let i = spectrum::index(kp, kn, kz);
-                    let ll = self.evaluate(i, var, block_noise).0;
+                    let ll = self.rank(i, var, block_noise);
                     if ll > best[3].0 {
                         best[3] = (ll, i);
                         best.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -149,6 +180,10 @@ impl BlockFit {
                 for dz in -1i64..=1 {
                     for dn in -1i64..=1 {
                         for dp in -1i64..=1 {
+                            // A warm fit moves along the axes only (6 neighbours, not 26).
+                            if warm.is_some() && dp.abs() + dn.abs() + dz.abs() > 1 {
+                                continue;
+                            }
                             let (p, n, z) = (kp as i64 + dp, kn as i64 + dn, kz as i64 + dz);
                             if p < 0
                                 || n < 0
@@ -179,12 +214,13 @@ impl BlockFit {
         if !top.0.is_finite() {
             return None;
         }
-        let (loglik, scale2, mean) = self.evaluate(top.1, var, block_noise);
+        let (loglik, scale2, mean, mean_var) = self.evaluate(top.1, var, block_noise);
         Some(Fit {
             index: top.1,
             shape: spectrum::grid_shape(top.1),
             scale2,
             mean,
+            mean_var,
             loglik,
         })
     }
@@ -192,35 +228,51 @@ impl BlockFit {
     /// Profile log-likelihood of grid shape `i` and its scale: two Durbin–Levinson
     /// passes, at the moment estimate of the scale and at its likelihood update ĉ = c·Q/n
     /// (exact when the noise is negligible). Memoised per fit.
-    fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64) {
+    fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
         if !self.seen[i].0.is_nan() {
             return self.seen[i];
         }
-        let nb = self.blocks;
-        let r0 = self.corr[i * nb];
-        if r0.is_nan() || r0 <= 0.0 {
-            return (f64::NEG_INFINITY, 0.0, 0.0);
-        }
-        let c0 = ((var - block_noise) / r0).max(1e-6 * var / r0);
-        let (ll0, quad, mu0) = self.loglik(i, c0, block_noise);
-        let c1 = c0 * quad / nb as f64;
-        let (ll1, _, mu1) = if c1.is_finite() && c1 > 0.0 {
-            self.loglik(i, c1, block_noise)
-        } else {
-            (f64::NEG_INFINITY, 0.0, 0.0)
-        };
-        let best = if ll1 > ll0 {
-            (ll1, c1, mu1)
-        } else {
-            (ll0, c0, mu0)
-        };
+        let best = self.profile(i, var, block_noise);
         self.seen[i] = best;
         best
     }
 
+    /// The coarse pass's cheaper score: the likelihood at the moment estimate of the
+    /// scale alone (one Durbin–Levinson pass instead of two).
+    fn rank(&mut self, i: usize, var: f64, block_noise: f64) -> f64 {
+        let r0 = self.corr[i * self.blocks];
+        if r0.is_nan() || r0 <= 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        let c0 = ((var - block_noise) / r0).max(1e-6 * var / r0);
+        self.loglik(i, c0, block_noise).0
+    }
+
+    fn profile(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
+        let nb = self.blocks;
+        let r0 = self.corr[i * nb];
+        if r0.is_nan() || r0 <= 0.0 {
+            return (f64::NEG_INFINITY, 0.0, 0.0, 0.0);
+        }
+        let c0 = ((var - block_noise) / r0).max(1e-6 * var / r0);
+        let (ll0, quad, mu0, mv0) = self.loglik(i, c0, block_noise);
+        let c1 = c0 * quad / nb as f64;
+        let (ll1, _, mu1, mv1) = if c1.is_finite() && c1 > 0.0 {
+            self.loglik(i, c1, block_noise)
+        } else {
+            (f64::NEG_INFINITY, 0.0, 0.0, 0.0)
+        };
+        if ll1 > ll0 {
+            (ll1, c1, mu1, mv1)
+        } else {
+            (ll0, c0, mu0, mv0)
+        }
+    }
+
     /// Exact Gaussian log-likelihood (constants dropped) of the block means under
     /// γ(k) = c·r_i(k) + noise·δ_k with the mean profiled out by generalised least squares,
-    /// its quadratic form Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), and μ̂. Durbin–Levinson: the
+    /// its quadratic form Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), μ̂ and its variance 1/(1ᵀΓ⁻¹1).
+    /// Durbin–Levinson: the
     /// innovations of y and of the vector of ones whiten both at once, O(n²).
     ///
     /// Why GLS and not the record's mean: a minute of a narrow-band sea does not average
@@ -229,8 +281,8 @@ impl BlockFit {
     /// the grid's longest periods). The GLS mean uses the sea's shape to see through the
     /// cycles; an unknown mean left to the regressors instead would cost the projected
     /// predictor 1.12/1.21× on the rough roll (basis.py with a random level).
-    fn loglik(&mut self, i: usize, c: f64, block_noise: f64) -> (f64, f64, f64) {
-        let bad = (f64::NEG_INFINITY, f64::INFINITY, 0.0);
+    fn loglik(&mut self, i: usize, c: f64, block_noise: f64) -> (f64, f64, f64, f64) {
+        let bad = (f64::NEG_INFINITY, f64::INFINITY, 0.0, 0.0);
         let nb = self.blocks;
         let r = &self.corr[i * nb..(i + 1) * nb];
         for (g, x) in self.gamma.iter_mut().zip(r) {
@@ -272,7 +324,7 @@ impl BlockFit {
         if !(quad.is_finite() && mu.is_finite()) {
             return bad;
         }
-        (-0.5 * (logdet + quad), quad, mu)
+        (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
     }
 }
 

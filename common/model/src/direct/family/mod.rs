@@ -25,29 +25,33 @@ use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
 use likelihood::{BlockFit, Fit};
 use project::Projector;
 
-/// Seconds of record one fit uses, and the span of φ's prefix the fitted β covers (no
-/// deeper than the record, so the bank can serve as soon as the record is clean).
-pub const FIT_S: f64 = 50.0;
 /// Block length of the likelihood's block means (see [`likelihood`]).
 pub const BLOCK_S: f64 = 0.5;
+
+/// Every COLD_EVERY-th fit of a sea searches the whole grid again (~20 ms); the others
+/// climb from the previous fit (~2 ms).
+const COLD_EVERY: u32 = 30;
 
 pub struct FamilyBank {
     fit: BlockFit,
     projector: Projector,
     last: Option<Fit>,
+    fits: u32,
 }
 
 impl FamilyBank {
-    /// None for a heading (not a stationary sea) or when the record does not fit the
-    /// history ring.
+    /// The bank of `spec.family_s` seconds of record, covering φ's prefix of that span
+    /// (no deeper than the record, so the bank can serve as soon as the record is clean).
+    /// None when off (0), for a heading (not a stationary sea), or when the record does
+    /// not fit the history ring.
     pub fn new(spec: &DirectSpec) -> Option<Self> {
-        if spec.circular {
+        if spec.circular || spec.family_s <= 0.0 {
             return None;
         }
         let d = ((BLOCK_S / spec.dt).round() as usize).max(1);
-        let blocks = (FIT_S / (d as f64 * spec.dt)).round() as usize;
+        let blocks = (spec.family_s / (d as f64 * spec.dt)).round() as usize;
         let mut prefix = *spec;
-        prefix.span_s = FIT_S.min(spec.span_s);
+        prefix.span_s = spec.family_s.min(spec.span_s);
         let layout = Layout::new(&prefix);
         if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d || !layout.level {
             return None;
@@ -56,6 +60,7 @@ impl FamilyBank {
             fit: BlockFit::new(spec.dt, d, blocks),
             projector: Projector::new(layout, spec.steps, spec.dt),
             last: None,
+            fits: 0,
         })
     }
 
@@ -67,6 +72,12 @@ impl FamilyBank {
     /// Regressors of φ's prefix that the bank's β covers.
     pub fn regressors(&self) -> usize {
         self.projector.regressors()
+    }
+
+    /// A new sea: the next fit searches the whole grid.
+    pub fn forget(&mut self) {
+        self.last = None;
+        self.fits = 0;
     }
 
     /// The last fit, if any.
@@ -83,13 +94,21 @@ impl FamilyBank {
         noise_var: f64,
         beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
     ) -> bool {
-        let Some(fit) = self.fit.fit(|k| regs.lag(k), noise_var) else {
+        let warm = self
+            .last
+            .filter(|_| !self.fits.is_multiple_of(COLD_EVERY))
+            .map(|f| f.index);
+        self.fits = self.fits.wrapping_add(1);
+        let Some(fit) = self.fit.fit(|k| regs.lag(k), noise_var, warm) else {
             return false;
         };
         let mean = fit.mean + regs.origin();
+        // A noise-free record would leave the normal equations singular: at least a
+        // 1e-9 relative noise floor.
+        let noise_var = noise_var.max(1e-9 * fit.scale2 * fit.shape.variance());
         if !self
             .projector
-            .project(&fit.shape, fit.scale2, noise_var, mean, beta)
+            .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
         {
             return false;
         }

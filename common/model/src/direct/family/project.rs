@@ -5,22 +5,25 @@
 //! For regressors that are FIR filters f_i of the measured angle y = x + white noise,
 //! Cov(f_i∗y, f_j∗y) = ∫ S(ν) Re(F_i(ν) F_j(ν)*) dν + σ² Σ_k f_i[k] f_j[k] and
 //! Cov(x_{t+h}, f_i∗y) = ∫ S(ν) Re(e^{iνh·dt} F_i(ν)*) dν, with F_i(ν) = Σ_k f_i[k]
-//! e^{−iνk·dt} and S one-sided (r(τ) = ∫₀^∞ S(ν) cos ντ dν). The integrals run over a
-//! uniform frequency grid wide enough for every member of the family; the noise term is
-//! exact. Everything sized at construction: `project` does not allocate.
+//! e^{−iνk·dt} and S one-sided (r(τ) = ∫₀^∞ S(ν) cos ντ dν). The integrals run over
+//! log-spaced cells wide enough for every member of the family: S is integrated over each
+//! cell (Simpson) and the regressors' responses taken at its centre, so a narrow peak is
+//! not missed while the Gram costs O(n² · cells) with a few hundred cells. The noise term
+//! is exact. Everything sized at construction: `project` does not allocate.
 
 use super::spectrum::Shape;
 use crate::direct::regressors::Layout;
 use crate::direct::{MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
 use crate::rls::{cholesky, cholesky_solve};
 
-/// Frequency grid of the integrals (rad/s): the family's members hold their power within
+/// Frequency range of the integrals (rad/s): the family's members hold their power within
 /// it (a JONSWAP tail at 6 rad/s is below 1e-5 of its peak for Tp ≥ 5 s).
 const NU_MIN: f64 = 0.02;
 const NU_MAX: f64 = 6.0;
-/// Grid step: a regressor reaching 50 s back oscillates in ν with period 2π/50 ≈ 0.13
-/// rad/s, and the family's narrowest peak (ζ = 0.04 at Tn = 24 s) is ±0.01 rad/s wide.
-const NU_STEP: f64 = 0.002;
+/// Cell width relative to its centre: a regressor reaching 50 s back turns its phase by
+/// 0.5 rad across a cell at 0.7 rad/s (the roll band), where the midpoint rule is within
+/// ~1 % (checked against the exact lag-domain projection in the tests).
+const CELL_RATIO: f64 = 1.0 + 1.0 / 64.0;
 /// Frequencies where the spectrum is below this fraction of its peak are skipped.
 const NEGLIGIBLE: f64 = 1e-9;
 
@@ -30,7 +33,9 @@ pub struct Projector {
     n: usize,
     steps: usize,
     level: bool,
+    /// Cell centres ν_q and edges.
     nu: Vec<f64>,
+    edges: Vec<f64>,
     /// F_i(ν_q): re[(i − 1)·Q + q], im[…].
     re: Vec<f64>,
     im: Vec<f64>,
@@ -52,8 +57,11 @@ impl Projector {
     pub fn new(layout: Layout, steps: usize, dt: f64) -> Self {
         let n = layout.count();
         let m = n - 1;
-        let q = ((NU_MAX - NU_MIN) / NU_STEP).round() as usize + 1;
-        let nu: Vec<f64> = (0..q).map(|k| NU_MIN + k as f64 * NU_STEP).collect();
+        let q = ((NU_MAX / NU_MIN).ln() / CELL_RATIO.ln()).ceil() as usize;
+        let edges: Vec<f64> = (0..=q)
+            .map(|k| NU_MIN * CELL_RATIO.powi(k as i32))
+            .collect();
+        let nu: Vec<f64> = edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
         let (mut re, mut im) = (vec![0.0; m * q], vec![0.0; m * q]);
         let mut taps = vec![vec![0.0; MAX_SPAN]; m];
         for (i, t) in taps.iter_mut().enumerate() {
@@ -97,6 +105,7 @@ impl Projector {
             steps,
             level: layout.level,
             nu,
+            edges,
             re,
             im,
             noise_gram,
@@ -120,7 +129,8 @@ impl Projector {
     }
 
     /// β_h over φ (h = 1..steps into `beta[h − 1]`) of the sea `scale² · shape` seen
-    /// with white noise of variance `noise_var` around the mean `mean`. False (β
+    /// with white noise of variance `noise_var` around the mean `mean`, itself uncertain
+    /// by `mean_var`. False (β
     /// untouched) if the normal equations are not positive definite or φ has no level
     /// (a heading is not a stationary sea).
     pub fn project(
@@ -129,6 +139,7 @@ impl Projector {
         scale2: f64,
         noise_var: f64,
         mean: f64,
+        mean_var: f64,
         beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
     ) -> bool {
         if !self.level || self.n < 2 {
@@ -137,13 +148,22 @@ impl Projector {
         let q = self.nu.len();
         let m = self.n - 1;
         let mut peak = 0.0f64;
-        for (d, w) in self.density.iter_mut().zip(&self.nu) {
-            *d = scale2 * shape.density(*w) * NU_STEP;
-            peak = peak.max(*d);
+        let mut lo = shape.density(self.edges[0]);
+        for ((d, w), e) in self
+            .density
+            .iter_mut()
+            .zip(&self.nu)
+            .zip(self.edges.windows(2))
+        {
+            // ∫ S over the cell by Simpson's rule.
+            let hi = shape.density(e[1]);
+            *d = scale2 * (e[1] - e[0]) * (lo + 4.0 * shape.density(*w) + hi) / 6.0;
+            lo = hi;
+            peak = peak.max(*d / (e[1] - e[0]));
         }
         self.active.clear();
-        for (k, d) in self.density.iter().enumerate() {
-            if *d > NEGLIGIBLE * peak {
+        for (k, (d, e)) in self.density.iter().zip(self.edges.windows(2)).enumerate() {
+            if *d > NEGLIGIBLE * peak * (e[1] - e[0]) {
                 self.active.push(k);
             }
         }
@@ -164,6 +184,12 @@ impl Projector {
                 self.gram[j * m + i] = g;
             }
         }
+        // The mean's error is an offset common to the level (regressor 1, the only one
+        // with a DC gain) and to every target. Why it must be in the normal equations:
+        // the family has no power at 0 Hz, so the known-mean predictor's DC gain is free
+        // and runs to −60 (roll 1 s); a GLS mean 5·10⁻⁴° off then costs 0.03°, and the
+        // predictor measured 1.19× the limit instead of 1.09× in the adaptation harness.
+        self.gram[0] += mean_var.max(0.0);
         // A little ridge: the dense differences are nearly collinear on a smooth sea.
         let ridge = 1e-12 * (0..m).map(|i| self.gram[i * m + i]).sum::<f64>() / m as f64;
         for i in 0..m {
@@ -186,6 +212,7 @@ impl Projector {
                 }
                 *r = acc;
             }
+            rhs[0] += mean_var.max(0.0);
             cholesky_solve(&self.chol, rhs, m);
             // α predicts x_{t+h} − μ from f∗(y − μ); β predicts z_{t+h} − z_t from φ, whose
             // level is z_t itself: β_level = α_level − 1 and the constant carries the mean.

@@ -73,7 +73,10 @@ fn sea(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn spec() -> DirectSpec {
-    DirectSpec::default_for(DT, false, 1.0)
+    DirectSpec {
+        family_s: 50.0,
+        ..DirectSpec::default_for(DT, false, 1.0)
+    }
 }
 
 /// RMS error of β at horizon h (steps) over origins in `range`, against the truth.
@@ -132,7 +135,7 @@ fn projection_predicts_as_the_exact_projection() {
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     assert!(bank
         .projector
-        .project(&ROLL, SCALE2, NOISE_VAR, 0.0, &mut beta));
+        .project(&ROLL, SCALE2, NOISE_VAR, 0.0, 0.0, &mut beta));
     for (h, exact) in EXACT_RMS {
         let r = rms(&beta, &x, &y, h, 2_000..44_000);
         // 2100 s of a narrow-band sea: the sample RMS scatters by a few per cent.
