@@ -12,13 +12,13 @@
 use super::spectrum::{self, Shape, GRID_LEN, TN_AXIS, TP_AXIS, ZETA_AXIS};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Frequency grid of the correlation integrals (rad/s), as in [`super::project`].
+/// Frequency range and cell width of the correlation integrals, as in [`super::project`].
 const NU_MIN: f64 = 0.02;
 const NU_MAX: f64 = 6.0;
-const NU_STEP: f64 = 0.002;
+const CELL_RATIO: f64 = 1.0 + 1.0 / 64.0;
 
 /// The grid's block-mean correlations r_d(k), k < blocks, at Hs = 1 (GRID_LEN × blocks),
-/// computed once per process for each (dt, d, blocks): about a second of CPU.
+/// computed once per process for each (dt, d, blocks).
 fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
     type Cache = Mutex<Vec<((u64, usize, usize), Arc<[f64]>)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
@@ -41,33 +41,50 @@ fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
     v
 }
 
-/// The block-mean correlation integral r_d(k) = ∫ S(ν) |D(ν)|² cos(ν k d dt) dν on the
-/// uniform frequency grid, D the block mean's transfer function.
+/// The block-mean correlation integral r_d(k) = ∫ S(ν) |D(ν)|² cos(ν k d dt) dν, D the
+/// block mean's transfer function, over log-spaced cells: S integrated over each cell
+/// (Simpson), |D|² and the cosine at its centre. Why cells and not a fine uniform grid:
+/// every estimator and predictor process computes the 4320 shapes' correlations at
+/// start-up, and on a uniform 0.002 rad/s grid that took seconds of CPU each (the
+/// pipeline's services missed their start gate); the cells' line spectrum keeps every
+/// Toeplitz matrix positive definite.
 struct Quadrature {
-    /// Per frequency: |D(ν)|² times the step, and cos(ν·d·dt).
+    /// Cell edges, and per cell |D(ν)|² and cos(ν·d·dt) at the centre.
+    edges: Vec<f64>,
     weight: Vec<f64>,
     step_cos: Vec<f64>,
 }
 
 impl Quadrature {
     fn new(dt: f64, d: usize) -> Self {
-        let q = ((NU_MAX - NU_MIN) / NU_STEP).round() as usize + 1;
+        let q = ((NU_MAX / NU_MIN).ln() / CELL_RATIO.ln()).ceil() as usize;
+        let edges: Vec<f64> = (0..=q)
+            .map(|k| NU_MIN * CELL_RATIO.powi(k as i32))
+            .collect();
         let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
-        for k in 0..q {
-            let w = NU_MIN + k as f64 * NU_STEP;
+        for (k, e) in edges.windows(2).enumerate() {
+            let w = 0.5 * (e[0] + e[1]);
             let x = 0.5 * w * dt;
             let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
-            weight[k] = dir * dir * NU_STEP;
+            weight[k] = dir * dir;
             step_cos[k] = (w * d as f64 * dt).cos();
         }
-        Quadrature { weight, step_cos }
+        Quadrature {
+            edges,
+            weight,
+            step_cos,
+        }
     }
 
     /// r_d(k) of `shape` at Hs = 1 into `row` (k < row.len()).
     fn correlation(&self, shape: &Shape, row: &mut [f64]) {
         row.fill(0.0);
-        for (k, (wt, sc)) in self.weight.iter().zip(&self.step_cos).enumerate() {
-            let s = shape.density(NU_MIN + k as f64 * NU_STEP) * wt;
+        let mut lo = shape.density(self.edges[0]);
+        for ((e, wt), sc) in self.edges.windows(2).zip(&self.weight).zip(&self.step_cos) {
+            let hi = shape.density(e[1]);
+            let mid = shape.density(0.5 * (e[0] + e[1]));
+            let s = wt * (e[1] - e[0]) * (lo + 4.0 * mid + hi) / 6.0;
+            lo = hi;
             // cos(jx) by the recurrence cos((j+1)x) = 2 cos x cos jx − cos((j−1)x).
             let (mut prev, mut cur, c2) = (*sc, 1.0, 2.0 * sc);
             for r in row.iter_mut() {
