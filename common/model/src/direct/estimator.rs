@@ -530,6 +530,7 @@ impl DirectEstimator {
     fn publish_beta(&mut self) {
         let (n, ns, nf) = (self.n, self.n_short, self.n_family);
         let short_only = self.quarantine_left > 0 || self.relearn_left > 0;
+        let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
         for h in 0..self.steps {
             let w = if short_only {
                 0.0
@@ -537,7 +538,6 @@ impl DirectEstimator {
                 self.combine[h].weight()
             };
             let c = &self.combine_family[h];
-            let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
             let u = if self.family_ready && c.s11.weight >= evidence {
                 // Non-finite moments (a wild fit) give the bank no weight.
                 let u = c.weight();

@@ -127,9 +127,14 @@ impl DirectSpec {
     }
 
     fn short_layout(&self) -> super::regressors::Layout {
-        let mut short = *self;
-        short.span_s = self.short_span_s.min(self.span_s);
-        super::regressors::Layout::new(&short)
+        self.prefix_layout(self.short_span_s)
+    }
+
+    /// The layout of φ's prefix that spans at most `span_s` (the same knots, cut there).
+    pub fn prefix_layout(&self, span_s: f64) -> super::regressors::Layout {
+        let mut prefix = *self;
+        prefix.span_s = span_s.min(self.span_s);
+        super::regressors::Layout::new(&prefix)
     }
 
     /// Span of the regressors in samples.

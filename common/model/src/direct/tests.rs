@@ -15,16 +15,17 @@ fn channel(circular: bool, horizons: &[f64]) -> DirectChannel {
     DirectChannel::new(&spec, horizons).expect("default spec is valid")
 }
 
-/// Deterministic standard normal (xorshift + Box–Muller), no dependencies.
-struct Noise(u64);
+/// Deterministic standard normal (xorshift + Box–Muller), no dependencies; shared with
+/// the family bank's tests.
+pub(super) struct Noise(pub(super) u64);
 impl Noise {
-    fn uniform(&mut self) -> f64 {
+    pub(super) fn uniform(&mut self) -> f64 {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
         ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
     }
-    fn normal(&mut self) -> f64 {
+    pub(super) fn normal(&mut self) -> f64 {
         let (u, v) = (self.uniform(), self.uniform());
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     }

@@ -9,13 +9,9 @@
 //! the record to n = 100 values (an O(n²) Durbin–Levinson per shape instead of O(n²) on
 //! 1000 samples); the block means of white noise are white, with variance σ²/d.
 
+use super::cells;
 use super::spectrum::{self, Shape, GRID_LEN, TN_AXIS, TP_AXIS, ZETA_AXIS};
 use std::sync::{Arc, Mutex, OnceLock};
-
-/// Frequency range and cell width of the correlation integrals, as in [`super::project`].
-const NU_MIN: f64 = 0.02;
-const NU_MAX: f64 = 6.0;
-const CELL_RATIO: f64 = 1.0 + 1.0 / 64.0;
 
 /// The grid's block-mean correlations r_d(k), k < blocks, at Hs = 1 (GRID_LEN × blocks),
 /// computed once per process for each (dt, d, blocks).
@@ -29,7 +25,7 @@ fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
             return v.clone();
         }
     }
-    let quad = Quadrature::new(dt, d);
+    let mut quad = Quadrature::new(dt, d);
     let mut out = vec![0.0; GRID_LEN * blocks];
     for (i, row) in out.chunks_mut(blocks).enumerate() {
         quad.correlation(&spectrum::grid_shape(i), row);
@@ -49,21 +45,21 @@ fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
 /// pipeline's services missed their start gate); the cells' line spectrum keeps every
 /// Toeplitz matrix positive definite.
 struct Quadrature {
-    /// Cell edges, and per cell |D(ν)|² and cos(ν·d·dt) at the centre.
+    /// Cell edges ([`super::cells`]), and per cell |D(ν)|² and cos(ν·d·dt) at the centre.
     edges: Vec<f64>,
     weight: Vec<f64>,
     step_cos: Vec<f64>,
+    /// Scratch: the shape's power in each cell.
+    power: Vec<f64>,
 }
 
 impl Quadrature {
     fn new(dt: f64, d: usize) -> Self {
-        let q = ((NU_MAX / NU_MIN).ln() / CELL_RATIO.ln()).ceil() as usize;
-        let edges: Vec<f64> = (0..=q)
-            .map(|k| NU_MIN * CELL_RATIO.powi(k as i32))
-            .collect();
+        let edges = cells::edges();
+        let q = edges.len() - 1;
         let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
         for (k, e) in edges.windows(2).enumerate() {
-            let w = 0.5 * (e[0] + e[1]);
+            let w = cells::centre(e);
             let x = 0.5 * w * dt;
             let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
             weight[k] = dir * dir;
@@ -73,18 +69,16 @@ impl Quadrature {
             edges,
             weight,
             step_cos,
+            power: vec![0.0; q],
         }
     }
 
     /// r_d(k) of `shape` at Hs = 1 into `row` (k < row.len()).
-    fn correlation(&self, shape: &Shape, row: &mut [f64]) {
+    fn correlation(&mut self, shape: &Shape, row: &mut [f64]) {
         row.fill(0.0);
-        let mut lo = shape.density(self.edges[0]);
-        for ((e, wt), sc) in self.edges.windows(2).zip(&self.weight).zip(&self.step_cos) {
-            let hi = shape.density(e[1]);
-            let mid = shape.density(0.5 * (e[0] + e[1]));
-            let s = wt * (e[1] - e[0]) * (lo + 4.0 * mid + hi) / 6.0;
-            lo = hi;
+        cells::integrate(shape, &self.edges, &mut self.power);
+        for ((p, wt), sc) in self.power.iter().zip(&self.weight).zip(&self.step_cos) {
+            let s = wt * p;
             // cos(jx) by the recurrence cos((j+1)x) = 2 cos x cos jx − cos((j−1)x).
             let (mut prev, mut cur, c2) = (*sc, 1.0, 2.0 * sc);
             for r in row.iter_mut() {

@@ -16,11 +16,12 @@
 //! banks by their out-of-sample errors, so a sea outside the family costs nothing but
 //! the fit.
 
+pub mod cells;
 pub mod likelihood;
 pub mod project;
 pub mod spectrum;
 
-use super::regressors::{Layout, Regressors};
+use super::regressors::Regressors;
 use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
 use likelihood::{BlockFit, Fit};
 use project::Projector;
@@ -50,9 +51,7 @@ impl FamilyBank {
         }
         let d = ((BLOCK_S / spec.dt).round() as usize).max(1);
         let blocks = (spec.family_s / (d as f64 * spec.dt)).round() as usize;
-        let mut prefix = *spec;
-        prefix.span_s = spec.family_s.min(spec.span_s);
-        let layout = Layout::new(&prefix);
+        let layout = spec.prefix_layout(spec.family_s);
         if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d || !layout.level {
             return None;
         }
@@ -103,9 +102,6 @@ impl FamilyBank {
             return false;
         };
         let mean = fit.mean + regs.origin();
-        // A noise-free record would leave the normal equations singular: at least a
-        // 1e-9 relative noise floor.
-        let noise_var = noise_var.max(1e-9 * fit.scale2 * fit.shape.variance());
         if !self
             .projector
             .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)

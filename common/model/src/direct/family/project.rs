@@ -11,19 +11,12 @@
 //! not missed while the Gram costs O(n² · cells) with a few hundred cells. The noise term
 //! is exact. Everything sized at construction: `project` does not allocate.
 
+use super::cells;
 use super::spectrum::Shape;
 use crate::direct::regressors::Layout;
 use crate::direct::{MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
 use crate::rls::{cholesky, cholesky_solve};
 
-/// Frequency range of the integrals (rad/s): the family's members hold their power within
-/// it (a JONSWAP tail at 6 rad/s is below 1e-5 of its peak for Tp ≥ 5 s).
-const NU_MIN: f64 = 0.02;
-const NU_MAX: f64 = 6.0;
-/// Cell width relative to its centre: a regressor reaching 50 s back turns its phase by
-/// 0.5 rad across a cell at 0.7 rad/s (the roll band), where the midpoint rule is within
-/// ~1 % (checked against the exact lag-domain projection in the tests).
-const CELL_RATIO: f64 = 1.0 + 1.0 / 64.0;
 /// Frequencies where the spectrum is below this fraction of its peak are skipped.
 const NEGLIGIBLE: f64 = 1e-9;
 
@@ -57,11 +50,9 @@ impl Projector {
     pub fn new(layout: Layout, steps: usize, dt: f64) -> Self {
         let n = layout.count();
         let m = n - 1;
-        let q = ((NU_MAX / NU_MIN).ln() / CELL_RATIO.ln()).ceil() as usize;
-        let edges: Vec<f64> = (0..=q)
-            .map(|k| NU_MIN * CELL_RATIO.powi(k as i32))
-            .collect();
-        let nu: Vec<f64> = edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
+        let edges = cells::edges();
+        let nu: Vec<f64> = edges.windows(2).map(cells::centre).collect();
+        let q = nu.len();
         let (mut re, mut im) = (vec![0.0; m * q], vec![0.0; m * q]);
         let mut taps = vec![vec![0.0; MAX_SPAN]; m];
         for (i, t) in taps.iter_mut().enumerate() {
@@ -147,20 +138,16 @@ impl Projector {
         }
         let q = self.nu.len();
         let m = self.n - 1;
-        let mut peak = 0.0f64;
-        let mut lo = shape.density(self.edges[0]);
-        for ((d, w), e) in self
-            .density
-            .iter_mut()
-            .zip(&self.nu)
-            .zip(self.edges.windows(2))
-        {
-            // ∫ S over the cell by Simpson's rule.
-            let hi = shape.density(e[1]);
-            *d = scale2 * (e[1] - e[0]) * (lo + 4.0 * shape.density(*w) + hi) / 6.0;
-            lo = hi;
+        cells::integrate(shape, &self.edges, &mut self.density);
+        let (mut peak, mut total) = (0.0f64, 0.0);
+        for (d, e) in self.density.iter_mut().zip(self.edges.windows(2)) {
+            *d *= scale2;
+            total += *d;
             peak = peak.max(*d / (e[1] - e[0]));
         }
+        // A noise-free record would leave the normal equations singular: at least a
+        // 1e-9 relative noise floor.
+        let noise_var = noise_var.max(1e-9 * total);
         self.active.clear();
         for (k, (d, e)) in self.density.iter().zip(self.edges.windows(2)).enumerate() {
             if *d > NEGLIGIBLE * peak * (e[1] - e[0]) {

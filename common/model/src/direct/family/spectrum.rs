@@ -37,15 +37,6 @@ impl Shape {
     }
 }
 
-impl Shape {
-    /// ∫ S dω at Hs = 1 (the angle's variance), by the midpoint rule on 0.002 rad/s.
-    pub fn variance(&self) -> f64 {
-        (0..3000)
-            .map(|k| self.density(0.01 + 0.002 * k as f64) * 0.002)
-            .sum()
-    }
-}
-
 /// Axes of the grid the fit searches: Tp 5–18 s in 5 % steps, Tn 4–24 s in 10 % steps,
 /// ζ 0.04–0.42 in 40 % steps (the seas and ships the issue names: roll periods 6–20 s,
 /// calm to rough). Steps are fine enough that the nearest grid point predicts within a

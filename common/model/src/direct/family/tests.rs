@@ -4,6 +4,8 @@
 
 use super::spectrum::Shape;
 use super::*;
+use crate::direct::regressors::Layout;
+use crate::direct::tests::Noise;
 use crate::direct::DirectSpec;
 
 const DT: f64 = 0.05;
@@ -19,24 +21,10 @@ const NOISE_VAR: f64 = 9.083333e-6;
 /// basis.py, "fixture h=10/20": RMS error of the best predictor over the 50 s prefix.
 const EXACT_RMS: [(usize, f64); 2] = [(10, 0.022016), (20, 0.074913)];
 
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
-
 /// n samples of a Gaussian sea with spectrum SCALE2 · ROLL (random-phase synthesis on a
 /// 0.001 rad/s grid: it repeats after 6283 s) and the same with white noise.
 fn sea(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
-    let mut rng = Rng(seed);
+    let mut rng = Noise(seed);
     let (lo, step) = (0.1, 0.001);
     let comps: Vec<(f64, f64, f64)> = (0..3900)
         .map(|k| {
