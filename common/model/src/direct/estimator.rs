@@ -584,7 +584,8 @@ impl DirectEstimator {
             .iter()
             .take(self.steps)
             .all(|u| *u < FAMILY_REJECTED);
-        if bank.refit(&self.regs, noise, &mut self.beta_family) {
+        let clean = (done - self.clean_from) as usize;
+        if bank.refit(&self.regs, clean, noise, &mut self.beta_family) {
             if !self.family_ready || rejected {
                 for c in self.combine_family.iter_mut() {
                     *c = Combination::new(c.s11.alpha);
@@ -594,9 +595,7 @@ impl DirectEstimator {
             if let Some(f) = bank.last() {
                 tracing::debug!(
                     through = self.t,
-                    tp = f.shape.tp,
-                    tn = f.shape.tn,
-                    zeta = f.shape.zeta,
+                    shape = ?f.shape,
                     scale2 = f.scale2,
                     weight_1s = self.family_weight[(self.steps - self.reach).saturating_sub(1)],
                     long_weight_1s = self.weight[(self.steps - self.reach).saturating_sub(1)],

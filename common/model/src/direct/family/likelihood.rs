@@ -10,7 +10,7 @@
 //! 1000 samples); the block means of white noise are white, with variance σ²/d.
 
 use super::cells;
-use super::spectrum::{self, Shape, GRID_LEN, TN_AXIS, TP_AXIS, ZETA_AXIS};
+use super::spectrum::{self, Shape, GRID_LEN};
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// The grid's block-mean correlations r_d(k), k < blocks, at Hs = 1 (GRID_LEN × blocks),
@@ -161,24 +161,21 @@ impl BlockFit {
             return None;
         }
         self.seen.fill((f64::NAN, 0.0, 0.0, 0.0));
-        // Coarse pass: every 3rd Tp, every 2nd Tn and ζ.
+        // Coarse pass ([`spectrum::for_each_coarse`]), unless warm.
         let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
         if let Some(i) = warm.filter(|i| *i < GRID_LEN) {
             best[0] = (self.evaluate(i, var, block_noise).0, i);
-        }
-        for kz in (0..ZETA_AXIS.2).step_by(2).filter(|_| warm.is_none()) {
-            for kn in (0..TN_AXIS.2).step_by(2) {
-                for kp in (1..TP_AXIS.2).step_by(3) {
-                    let i = spectrum::index(kp, kn, kz);
-                    let ll = self.rank(i, var, block_noise);
-                    if ll > best[3].0 {
-                        best[3] = (ll, i);
-                        best.sort_by(|a, b| b.0.total_cmp(&a.0));
-                    }
+        } else {
+            spectrum::for_each_coarse(|i| {
+                let ll = self.rank(i, var, block_noise);
+                if ll > best[3].0 {
+                    best[3] = (ll, i);
+                    best.sort_by(|a, b| b.0.total_cmp(&a.0));
                 }
-            }
+            });
         }
-        // Hill-climb at full resolution from the four best coarse points.
+        // Hill-climb at full resolution from the four best coarse points; a warm fit
+        // moves along the axes only (6 neighbours, not 26).
         let mut top = (f64::NEG_INFINITY, 0usize);
         for &(ll0, start) in &best {
             if !ll0.is_finite() {
@@ -187,32 +184,12 @@ impl BlockFit {
             let (mut here, mut ll) = (start, ll0);
             loop {
                 let mut step = (ll, here);
-                let (kp, kn, kz) = unindex(here);
-                for dz in -1i64..=1 {
-                    for dn in -1i64..=1 {
-                        for dp in -1i64..=1 {
-                            // A warm fit moves along the axes only (6 neighbours, not 26).
-                            if warm.is_some() && dp.abs() + dn.abs() + dz.abs() > 1 {
-                                continue;
-                            }
-                            let (p, n, z) = (kp as i64 + dp, kn as i64 + dn, kz as i64 + dz);
-                            if p < 0
-                                || n < 0
-                                || z < 0
-                                || p >= TP_AXIS.2 as i64
-                                || n >= TN_AXIS.2 as i64
-                                || z >= ZETA_AXIS.2 as i64
-                            {
-                                continue;
-                            }
-                            let i = spectrum::index(p as usize, n as usize, z as usize);
-                            let v = self.evaluate(i, var, block_noise).0;
-                            if v > step.0 {
-                                step = (v, i);
-                            }
-                        }
+                spectrum::for_each_neighbour(here, warm.is_some(), |i| {
+                    let v = self.evaluate(i, var, block_noise).0;
+                    if v > step.0 {
+                        step = (v, i);
                     }
-                }
+                });
                 if step.1 == here {
                     break;
                 }
@@ -337,12 +314,4 @@ impl BlockFit {
         }
         (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
     }
-}
-
-fn unindex(i: usize) -> (usize, usize, usize) {
-    (
-        i % TP_AXIS.2,
-        (i / TP_AXIS.2) % TN_AXIS.2,
-        i / (TP_AXIS.2 * TN_AXIS.2),
-    )
 }

@@ -33,8 +33,17 @@ pub const BLOCK_S: f64 = 0.5;
 /// climb from the previous fit (~2 ms).
 const COLD_EVERY: u32 = 30;
 
+/// The record a fit uses grows with the clean record, in these multiples of `family_s`
+/// (the blocks grow with it, so every fit has the same number of block means and costs
+/// the same). Why: the shape's estimate from 50 s is the bank's main error after a
+/// change of sea state (the true shape projected the same way was at 1.06/1.09× the
+/// rough roll's limit, the 50 s fits at 1.14/1.22×), and each refit after the first has
+/// more of the new sea to see.
+const STAGES: [usize; 3] = [2, 3, 4];
+
 pub struct FamilyBank {
-    fit: BlockFit,
+    /// One fit per stage (record `family_s` · STAGES[k] / 2), shortest first.
+    stages: Vec<BlockFit>,
     projector: Projector,
     last: Option<Fit>,
     fits: u32,
@@ -55,17 +64,23 @@ impl FamilyBank {
         if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d || !layout.level {
             return None;
         }
+        let stages = STAGES
+            .iter()
+            .map(|k| d * k / STAGES[0])
+            .filter(|dk| blocks * dk < MAX_SPAN)
+            .map(|dk| BlockFit::new(spec.dt, dk, blocks))
+            .collect();
         Some(FamilyBank {
-            fit: BlockFit::new(spec.dt, d, blocks),
+            stages,
             projector: Projector::new(layout, spec.steps, spec.dt),
             last: None,
             fits: 0,
         })
     }
 
-    /// Samples of clean record a fit needs.
+    /// Samples of clean record the first fit needs.
     pub fn window(&self) -> usize {
-        self.fit.window()
+        self.stages.first().map_or(usize::MAX, BlockFit::window)
     }
 
     /// Regressors of φ's prefix that the bank's β covers.
@@ -84,21 +99,26 @@ impl FamilyBank {
         self.last
     }
 
-    /// Fits the newest `window()` samples of `regs` and writes the fitted sea's β into
-    /// `beta` (regressors beyond the prefix 0). False (β untouched) if the record is
-    /// flat or the projection failed.
+    /// Fits the newest samples of `regs` — the longest stage's record within the
+    /// `clean` samples of the current sea — and writes the fitted sea's β into `beta`
+    /// (regressors beyond the prefix 0). False (β untouched) if the record is too short
+    /// or flat, or the projection failed.
     pub fn refit(
         &mut self,
         regs: &Regressors,
+        clean: usize,
         noise_var: f64,
         beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
     ) -> bool {
+        let Some(stage) = self.stages.iter_mut().rev().find(|f| f.window() <= clean) else {
+            return false;
+        };
         let warm = self
             .last
             .filter(|_| !self.fits.is_multiple_of(COLD_EVERY))
             .map(|f| f.index);
         self.fits = self.fits.wrapping_add(1);
-        let Some(fit) = self.fit.fit(|k| regs.lag(k), noise_var, warm) else {
+        let Some(fit) = stage.fit(|k| regs.lag(k), noise_var, warm) else {
             return false;
         };
         let mean = fit.mean + regs.origin();

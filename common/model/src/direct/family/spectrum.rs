@@ -11,62 +11,171 @@
 /// Peak enhancement of the JONSWAP spectrum (the North Sea mean).
 const GAMMA: f64 = 3.3;
 
-/// One member of the family: wave peak period Tp, the response's natural period Tn and
-/// damping ratio ζ.
+/// One member of the family (at unit scale; the fit profiles the scale):
+/// * `Response`: a JONSWAP wave spectrum of peak period Tp through a single-degree-of-
+///   freedom response of natural period Tn and damping ratio ζ (Hs = 1 m, unit gain);
+/// * `Gaussian`: the seed paper's correlation model R(τ) = e^{−ατ²} cos(2πτ/T) (unit
+///   variance), a Gaussian spectral peak at 2π/T of standard deviation √(2α). Why it is
+///   in the family: the hull-deformation channels and the wave part of a heading are
+///   modelled that way by the paper, and a Gaussian peak is not a member of the response
+///   family (its skirts fall faster), so without it the bank's fits of those channels
+///   lost to the learnt banks after a change of sea state (docs/skill.md, *Adaptation*).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shape {
-    pub tp: f64,
-    pub tn: f64,
-    pub zeta: f64,
+pub enum Shape {
+    Response { tp: f64, tn: f64, zeta: f64 },
+    Gaussian { period: f64, alpha: f64 },
 }
 
 impl Shape {
-    /// One-sided spectral density at ω (rad/s), Hs = 1 m, unit gain; 0 for ω ≤ 0.
+    /// One-sided spectral density at ω (rad/s); 0 for ω ≤ 0.
     pub fn density(&self, w: f64) -> f64 {
         if w <= 0.0 {
             return 0.0;
         }
-        let wp = std::f64::consts::TAU / self.tp;
-        let x4 = (wp / w).powi(4);
-        let pm = 5.0 / 16.0 * x4 / w * (-1.25 * x4).exp();
-        let sigma = if w <= wp { 0.07 } else { 0.09 };
-        let d = (w - wp) / (sigma * wp);
-        let jonswap = (1.0 - 0.287 * GAMMA.ln()) * pm * GAMMA.powf((-0.5 * d * d).exp());
-        let r = w * self.tn / std::f64::consts::TAU;
-        jonswap / ((1.0 - r * r).powi(2) + (2.0 * self.zeta * r).powi(2))
+        match *self {
+            Shape::Response { tp, tn, zeta } => {
+                let wp = std::f64::consts::TAU / tp;
+                let x4 = (wp / w).powi(4);
+                let pm = 5.0 / 16.0 * x4 / w * (-1.25 * x4).exp();
+                let sigma = if w <= wp { 0.07 } else { 0.09 };
+                let d = (w - wp) / (sigma * wp);
+                let jonswap = (1.0 - 0.287 * GAMMA.ln()) * pm * GAMMA.powf((-0.5 * d * d).exp());
+                let r = w * tn / std::f64::consts::TAU;
+                jonswap / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2))
+            }
+            Shape::Gaussian { period, alpha } => {
+                // ∫₀^∞ S(ω) cos ωτ dω = e^{−ατ²} cos βτ for S(ω) = g(ω − β) + g(ω + β),
+                // g the normal density of variance 2α.
+                let beta = std::f64::consts::TAU / period;
+                let g = |x: f64| (-x * x / (4.0 * alpha)).exp();
+                (g(w - beta) + g(w + beta)) / (2.0 * (std::f64::consts::PI * alpha).sqrt())
+            }
+        }
     }
 }
 
-/// Axes of the grid the fit searches: Tp 5–18 s in 5 % steps, Tn 4–24 s in 10 % steps,
+/// Axes of the response grid: Tp 5–18 s in 5 % steps, Tn 4–24 s in 10 % steps,
 /// ζ 0.04–0.42 in 40 % steps (the seas and ships the issue names: roll periods 6–20 s,
 /// calm to rough). Steps are fine enough that the nearest grid point predicts within a
 /// few per cent of the true shape's predictor (transfer.py: ±5 % in Tp costs ≤ 8 %).
 pub const TP_AXIS: (f64, f64, usize) = (5.0, 1.05, 27);
 pub const TN_AXIS: (f64, f64, usize) = (4.0, 1.1, 20);
 pub const ZETA_AXIS: (f64, f64, usize) = (0.04, 1.4, 8);
+/// Axes of the Gaussian grid: period 4–20 s in 4 % steps, α 0.002–0.22 s⁻² in 25 %
+/// steps (correlation times from 2 s to 22 s; bandwidth √(2α) in 12 % steps).
+pub const PERIOD_AXIS: (f64, f64, usize) = (4.0, 1.04, 42);
+pub const ALPHA_AXIS: (f64, f64, usize) = (0.002, 1.25, 22);
 
 /// Value `k` of a geometric axis (first, ratio, count).
 pub fn axis(a: (f64, f64, usize), k: usize) -> f64 {
     a.0 * a.1.powi(k as i32)
 }
 
-/// Grid index (Tp fastest, then Tn, then ζ) of the axes' indices.
+/// Shapes of the response grid: indices 0..RESPONSE_LEN; the Gaussian grid follows.
+pub const RESPONSE_LEN: usize = TP_AXIS.2 * TN_AXIS.2 * ZETA_AXIS.2;
+/// Number of shapes on the grid.
+pub const GRID_LEN: usize = RESPONSE_LEN + PERIOD_AXIS.2 * ALPHA_AXIS.2;
+
+/// Grid index (Tp fastest, then Tn, then ζ) of the response axes' indices.
 pub fn index(kp: usize, kn: usize, kz: usize) -> usize {
     (kz * TN_AXIS.2 + kn) * TP_AXIS.2 + kp
 }
 
-/// Number of shapes on the grid.
-pub const GRID_LEN: usize = TP_AXIS.2 * TN_AXIS.2 * ZETA_AXIS.2;
+/// Grid index (period fastest, then α) of the Gaussian axes' indices.
+pub fn gaussian_index(kt: usize, ka: usize) -> usize {
+    RESPONSE_LEN + ka * PERIOD_AXIS.2 + kt
+}
 
 /// The shape at grid index `i`.
 pub fn grid_shape(i: usize) -> Shape {
-    let kp = i % TP_AXIS.2;
-    let kn = (i / TP_AXIS.2) % TN_AXIS.2;
-    let kz = i / (TP_AXIS.2 * TN_AXIS.2);
-    Shape {
-        tp: axis(TP_AXIS, kp),
-        tn: axis(TN_AXIS, kn),
-        zeta: axis(ZETA_AXIS, kz),
+    if i < RESPONSE_LEN {
+        let kp = i % TP_AXIS.2;
+        let kn = (i / TP_AXIS.2) % TN_AXIS.2;
+        let kz = i / (TP_AXIS.2 * TN_AXIS.2);
+        Shape::Response {
+            tp: axis(TP_AXIS, kp),
+            tn: axis(TN_AXIS, kn),
+            zeta: axis(ZETA_AXIS, kz),
+        }
+    } else {
+        let j = i - RESPONSE_LEN;
+        Shape::Gaussian {
+            period: axis(PERIOD_AXIS, j % PERIOD_AXIS.2),
+            alpha: axis(ALPHA_AXIS, j / PERIOD_AXIS.2),
+        }
+    }
+}
+
+/// The axis indices of grid index `i` and the axes' lengths (a Gaussian shape has a
+/// third axis of length 1).
+fn coordinates(i: usize) -> ([usize; 3], [usize; 3]) {
+    if i < RESPONSE_LEN {
+        (
+            [
+                i % TP_AXIS.2,
+                (i / TP_AXIS.2) % TN_AXIS.2,
+                i / (TP_AXIS.2 * TN_AXIS.2),
+            ],
+            [TP_AXIS.2, TN_AXIS.2, ZETA_AXIS.2],
+        )
+    } else {
+        let j = i - RESPONSE_LEN;
+        (
+            [j % PERIOD_AXIS.2, j / PERIOD_AXIS.2, 0],
+            [PERIOD_AXIS.2, ALPHA_AXIS.2, 1],
+        )
+    }
+}
+
+fn from_coordinates(response: bool, k: [usize; 3]) -> usize {
+    if response {
+        index(k[0], k[1], k[2])
+    } else {
+        gaussian_index(k[0], k[1])
+    }
+}
+
+/// Calls `f` with every grid neighbour of `i` in its own sub-grid: the 26 (8 for a
+/// Gaussian) of the surrounding cube, or with `axes_only` the 6 (4) along the axes.
+pub fn for_each_neighbour(i: usize, axes_only: bool, mut f: impl FnMut(usize)) {
+    let (k, len) = coordinates(i);
+    let response = i < RESPONSE_LEN;
+    for d2 in -1i64..=1 {
+        for d1 in -1i64..=1 {
+            for d0 in -1i64..=1 {
+                let moves = d0.abs() + d1.abs() + d2.abs();
+                if moves == 0 || (axes_only && moves > 1) {
+                    continue;
+                }
+                let mut m = [0usize; 3];
+                let mut inside = true;
+                for (a, d) in [d0, d1, d2].into_iter().enumerate() {
+                    let v = k[a] as i64 + d;
+                    inside &= v >= 0 && v < len[a] as i64;
+                    m[a] = v.max(0) as usize;
+                }
+                if inside {
+                    f(from_coordinates(response, m));
+                }
+            }
+        }
+    }
+}
+
+/// Calls `f` with every point of the coarse pass: every 3rd Tp and every 2nd Tn and ζ;
+/// every 3rd period and every 2nd α.
+pub fn for_each_coarse(mut f: impl FnMut(usize)) {
+    for kz in (0..ZETA_AXIS.2).step_by(2) {
+        for kn in (0..TN_AXIS.2).step_by(2) {
+            for kp in (1..TP_AXIS.2).step_by(3) {
+                f(index(kp, kn, kz));
+            }
+        }
+    }
+    for ka in (0..ALPHA_AXIS.2).step_by(2) {
+        for kt in (1..PERIOD_AXIS.2).step_by(3) {
+            f(gaussian_index(kt, ka));
+        }
     }
 }
 
@@ -81,7 +190,7 @@ mod tests {
     fn matches_the_simulators_response_spectrum() {
         // docs/research/adaptation/spectra.py response_spectrum(5, 11, 9, 0.12, 2) at
         // these ω, computed there: the same formula.
-        let s = Shape {
+        let s = Shape::Response {
             tp: 11.0,
             tn: 9.0,
             zeta: 0.12,
@@ -98,11 +207,57 @@ mod tests {
 
     #[test]
     fn grid_indices_round_trip() {
-        let i = index(3, 7, 2);
-        let s = grid_shape(i);
-        assert!((s.tp - axis(TP_AXIS, 3)).abs() < 1e-12);
-        assert!((s.tn - axis(TN_AXIS, 7)).abs() < 1e-12);
-        assert!((s.zeta - axis(ZETA_AXIS, 2)).abs() < 1e-12);
-        assert_eq!(GRID_LEN, 4320);
+        assert_eq!(
+            grid_shape(index(3, 7, 2)),
+            Shape::Response {
+                tp: axis(TP_AXIS, 3),
+                tn: axis(TN_AXIS, 7),
+                zeta: axis(ZETA_AXIS, 2),
+            }
+        );
+        assert_eq!(
+            grid_shape(gaussian_index(5, 9)),
+            Shape::Gaussian {
+                period: axis(PERIOD_AXIS, 5),
+                alpha: axis(ALPHA_AXIS, 9),
+            }
+        );
+        assert_eq!(RESPONSE_LEN, 4320);
+        assert_eq!(GRID_LEN, 4320 + 924);
+    }
+
+    #[test]
+    fn neighbours_stay_in_their_sub_grid() {
+        let mut seen = Vec::new();
+        for_each_neighbour(index(0, 0, 0), false, |j| seen.push(j));
+        assert_eq!(seen.len(), 7);
+        seen.clear();
+        for_each_neighbour(index(5, 5, 5), true, |j| seen.push(j));
+        assert_eq!(seen.len(), 6);
+        seen.clear();
+        for_each_neighbour(gaussian_index(0, 3), false, |j| seen.push(j));
+        assert_eq!(seen.len(), 5);
+        assert!(seen.iter().all(|j| *j >= RESPONSE_LEN && *j < GRID_LEN));
+        seen.clear();
+        for_each_neighbour(gaussian_index(41, 21), true, |j| seen.push(j));
+        assert_eq!(seen, vec![gaussian_index(41, 20), gaussian_index(40, 21)]);
+    }
+
+    /// The Gaussian member's density integrates to the paper's correlation.
+    #[test]
+    fn gaussian_density_is_the_papers_correlation() {
+        let s = Shape::Gaussian {
+            period: 8.0,
+            alpha: 0.05,
+        };
+        for tau in [0.0, 1.0, 3.5, 8.0] {
+            let dw = 1e-4;
+            let r: f64 = (0..100_000)
+                .map(|k| (k as f64 + 0.5) * dw)
+                .map(|w| s.density(w) * (w * tau).cos() * dw)
+                .sum();
+            let want = (-0.05 * tau * tau).exp() * (std::f64::consts::TAU * tau / 8.0).cos();
+            assert!((r - want).abs() < 1e-6, "tau {tau}: {r} vs {want}");
+        }
     }
 }

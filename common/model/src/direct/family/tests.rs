@@ -10,7 +10,7 @@ use crate::direct::DirectSpec;
 
 const DT: f64 = 0.05;
 /// The rough preset's roll response: Tp 11 s, Tn 9 s, ζ 0.12, Hs 5 m, gain 2.
-const ROLL: Shape = Shape {
+const ROLL: Shape = Shape::Response {
     tp: 11.0,
     tn: 9.0,
     zeta: 0.12,
@@ -24,12 +24,24 @@ const EXACT_RMS: [(usize, f64); 2] = [(10, 0.022016), (20, 0.074913)];
 /// n samples of a Gaussian sea with spectrum SCALE2 · ROLL (random-phase synthesis on a
 /// 0.001 rad/s grid: it repeats after 6283 s) and the same with white noise.
 fn sea(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    sea_of(&ROLL, SCALE2, NOISE_VAR, 0.1, n, seed)
+}
+
+/// The same for any shape, scale and noise, the grid starting at `lo` rad/s.
+fn sea_of(
+    shape: &Shape,
+    scale2: f64,
+    noise_var: f64,
+    lo: f64,
+    n: usize,
+    seed: u64,
+) -> (Vec<f64>, Vec<f64>) {
     let mut rng = Noise(seed);
-    let (lo, step) = (0.1, 0.001);
+    let step = 0.001;
     let comps: Vec<(f64, f64, f64)> = (0..3900)
         .map(|k| {
             let w = lo + k as f64 * step;
-            let amp = (2.0 * SCALE2 * ROLL.density(w) * step).sqrt();
+            let amp = (2.0 * scale2 * shape.density(w) * step).sqrt();
             (w, amp, std::f64::consts::TAU * rng.uniform())
         })
         .collect();
@@ -55,7 +67,7 @@ fn sea(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
     }
     let y = x
         .iter()
-        .map(|v| v + NOISE_VAR.sqrt() * rng.normal())
+        .map(|v| v + noise_var.sqrt() * rng.normal())
         .collect();
     (x, y)
 }
@@ -148,15 +160,16 @@ fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
         for &v in &y[..end] {
             regs.push(v);
         }
-        assert!(bank.refit(&regs, NOISE_VAR, &mut beta), "window {wi} fits");
+        assert!(
+            bank.refit(&regs, bank.window(), NOISE_VAR, &mut beta),
+            "window {wi} fits"
+        );
         let fit = bank.last().expect("a fit");
         for (k, (h, exact)) in EXACT_RMS.iter().enumerate() {
             let r = rms(&beta, &x, &y, *h, 10_000..30_000);
             eprintln!(
-                "window {wi}: Tp {:.2} Tn {:.2} ζ {:.3} scale {:.1}: h = {h} ratio {:.3}",
-                fit.shape.tp,
-                fit.shape.tn,
-                fit.shape.zeta,
+                "window {wi}: {:?} scale {:.1}: h = {h} ratio {:.3}",
+                fit.shape,
                 fit.scale2,
                 r / exact
             );
@@ -167,5 +180,65 @@ fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
     // sea's predictor on average).
     for (k, r2) in ratio2.iter().enumerate() {
         assert!(r2.sqrt() < 1.10, "horizon {k}: pooled ratio {}", r2.sqrt());
+    }
+}
+
+/// A sea of the paper's Gaussian correlation (the rough preset's def_transverse: σ 0.03°,
+/// α 0.05, 9 s) is fitted by the Gaussian sub-family, from 50 s and from the longest
+/// stage's 100 s, and predicts near the true shape's projection.
+#[test]
+fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
+    let truth = Shape::Gaussian {
+        period: 9.0,
+        alpha: 0.05,
+    };
+    let (scale2, noise_var) = (0.03f64.powi(2), 1e-6 + 0.0005f64.powi(2) / 12.0);
+    let mut bank = FamilyBank::new(&spec()).expect("family bank");
+    let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, 30_000, 5);
+    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    assert!(bank
+        .projector
+        .project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
+    let reference: Vec<f64> = [10, 20]
+        .iter()
+        .map(|h| rms(&exact, &x, &y, *h, 10_000..30_000))
+        .collect();
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    // Measured pooled: 1.06/1.06 from 50 s, 1.02/1.02 from 100 s.
+    for (clean, bound) in [(bank.window(), 1.10), (2 * bank.window(), 1.05)] {
+        let mut ratio2 = [0.0; 2];
+        let windows = 4;
+        for wi in 0..windows {
+            let end = 2_000 + wi * 2_000;
+            let mut regs = Regressors::new(*bank.projector.layout());
+            for &v in &y[..end] {
+                regs.push(v);
+            }
+            assert!(
+                bank.refit(&regs, clean, noise_var, &mut beta),
+                "window {wi}"
+            );
+            let fit = bank.last().expect("a fit");
+            assert!(
+                matches!(fit.shape, Shape::Gaussian { .. }),
+                "record {clean}, window {wi}: {:?}",
+                fit.shape
+            );
+            for (k, h) in [10, 20].iter().enumerate() {
+                let r = rms(&beta, &x, &y, *h, 10_000..30_000) / reference[k];
+                eprintln!(
+                    "record {clean}, window {wi}: {:?} h = {h}: {r:.3}",
+                    fit.shape
+                );
+                ratio2[k] += r * r / windows as f64;
+            }
+        }
+        for (k, r2) in ratio2.iter().enumerate() {
+            assert!(
+                r2.sqrt() < bound,
+                "record {clean}, horizon {k}: {}",
+                r2.sqrt()
+            );
+        }
     }
 }
