@@ -91,6 +91,19 @@ const FAMILY_REJECTED: f64 = 0.05;
 /// error arrives, and its errors tripped the RLS reset.
 const FAMILY_EVIDENCE_S: f64 = 3.0;
 
+/// The family bank's own change detection: its errors at the check horizon, each over
+/// the error variance its fit expects ([`FamilyBank::expected_error_var`]), averaged over
+/// FAMILY_WATCH_S. Once that ratio has been at most FAMILY_CONSISTENT (the sea is the one
+/// fitted), a rise above FAMILY_CHANGE_RATIO is a change of sea state. Why: the model's
+/// own detector compares 3 s of errors with their 20 s mean, and a change whose errors
+/// grow over several seconds never reaches its ratio (moderate → rough at 200 s: pitch
+/// not detected, 1.17/1.31× the limit a minute later, docs/skill.md); the fit's expected
+/// error is an absolute reference that does not follow the new sea. A bank that was never
+/// consistent (a sea outside the family, a wild fit) does not detect anything.
+const FAMILY_WATCH_S: f64 = 10.0;
+const FAMILY_CONSISTENT: f64 = 2.0;
+const FAMILY_CHANGE_RATIO: f64 = 4.0;
+
 /// Out-of-sample error moments of the two banks at one horizon, and the convex weight
 /// of the long bank that minimises the combined error variance (Bates–Granger):
 /// w = (s₂₂ − s₁₂)/(s₁₁ + s₂₂ − 2s₁₂), clamped to [0, 1].
@@ -209,6 +222,10 @@ pub struct DirectEstimator {
     /// family bank fits only samples from here on.
     clean_from: u64,
     next_fit: u64,
+    /// The family bank's errors over its fit's expected error variance
+    /// (FAMILY_WATCH_S), and whether they have been consistent with the fit.
+    family_ratio: Ewma,
+    family_consistent: bool,
     combine: [Combination; MAX_STEPS],
     /// The long bank's weight in the published β, per horizon.
     weight: [f64; MAX_STEPS],
@@ -260,6 +277,18 @@ pub struct DirectEstimator {
     relearn_left: u64,
     /// First origin whose stored long-bank gain belongs to the current long bank.
     long_from: u64,
+    /// The long bank as it was when a change of sea state was detected, kept as a
+    /// candidate while the long bank is frozen and relearning (`frozen_left` samples):
+    /// when the sea changed its scale but not its shape (Hs up, the same ship and
+    /// period), its β is still the right one — a linear predictor does not depend on
+    /// the scale — while the short bank's 10 s span is too short for a slow sea.
+    /// Weighed against the family/short pair on its errors in the new sea
+    /// (`combine_frozen`), so a sea that changed shape gives it no weight.
+    beta_frozen: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
+    frozen_left: u64,
+    combine_frozen: [Combination; MAX_STEPS],
+    pred_frozen: Box<[[f64; MAX_STEPS]; RING]>,
+    frozen_valid: [bool; RING],
     d3: [f64; 4],
     params: DirectParams,
     counters: DirectCounters,
@@ -317,6 +346,8 @@ impl DirectEstimator {
             family_weight: [0.0; MAX_STEPS],
             clean_from: 0,
             next_fit: first_fit,
+            family_ratio: Ewma::new((spec.dt / FAMILY_WATCH_S).min(1.0)),
+            family_consistent: false,
             combine: [combine; MAX_STEPS],
             weight: [1.0; MAX_STEPS],
             phi: Box::new([[0.0; MAX_REGRESSORS]; RING]),
@@ -358,6 +389,11 @@ impl DirectEstimator {
             quarantine_left: if n_short < n { layout.span as u64 } else { 0 },
             relearn_left: 0,
             long_from: 0,
+            beta_frozen: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+            frozen_left: 0,
+            combine_frozen: [combine; MAX_STEPS],
+            pred_frozen: Box::new([[0.0; MAX_STEPS]; RING]),
+            frozen_valid: [false; RING],
             d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
@@ -432,10 +468,18 @@ impl DirectEstimator {
                 } else {
                     0.0
                 };
-                // = params.beta[h]·φ, the forecaster's prediction (up to rounding).
+                let pz = if self.frozen_left > 0 {
+                    dot(&self.beta_frozen[h][..n], &self.scratch[..n])
+                } else {
+                    0.0
+                };
+                self.pred_frozen[slot][h] = pz;
+                // = params.beta[h]·φ, the forecaster's prediction (up to rounding): the
+                // published long member is the frozen bank while it serves.
                 let (w, u) = (self.weight[h], self.family_weight[h]);
                 let pair = u * pf + (1.0 - u) * ps;
-                self.pred[slot][h] = w * pl + (1.0 - w) * pair;
+                let long = if self.frozen_left > 0 { pz } else { pl };
+                self.pred[slot][h] = w * long + (1.0 - w) * pair;
                 self.pred_long[slot][h] = pl;
                 self.pred_short[slot][h] = ps;
                 self.pred_family[slot][h] = pf;
@@ -443,6 +487,7 @@ impl DirectEstimator {
             }
         }
         self.family_valid[slot] = ready && self.family_ready;
+        self.frozen_valid[slot] = ready && self.frozen_left > 0;
 
         // (2) targets that arrived with z_t: score and update β_h.
         let mut finite = true;
@@ -471,10 +516,20 @@ impl DirectEstimator {
             let phi = &self.phi[s];
             // Origins of the current long bank only (not frozen, made after its restart).
             if self.family_valid[s] {
-                self.combine_family[h - 1].push(
-                    y - self.pred_family[s][h - 1],
-                    y - self.pred_short[s][h - 1],
-                );
+                let e_family = y - self.pred_family[s][h - 1];
+                self.combine_family[h - 1].push(e_family, y - self.pred_short[s][h - 1]);
+                if h == self.steps - self.reach {
+                    if let Some(bank) = self.family.as_ref() {
+                        let ev = bank.expected_error_var(h);
+                        if ev.is_finite() && ev > 0.0 {
+                            self.family_ratio.push(e_family * e_family / ev);
+                        }
+                    }
+                }
+            }
+            if self.frozen_valid[s] {
+                self.combine_frozen[h - 1]
+                    .push(y - self.pred_frozen[s][h - 1], y - self.pred_pair[s][h - 1]);
             }
             if self.quarantine_left == 0 && t - h as u64 >= self.long_from {
                 self.combine[h - 1]
@@ -530,9 +585,17 @@ impl DirectEstimator {
     fn publish_beta(&mut self) {
         let (n, ns, nf) = (self.n, self.n_short, self.n_family);
         let short_only = self.quarantine_left > 0 || self.relearn_left > 0;
+        let frozen = self.frozen_left > 0;
         let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
         for h in 0..self.steps {
-            let w = if short_only {
+            let w = if frozen {
+                let c = &self.combine_frozen[h];
+                if c.s11.weight >= evidence && c.s11.mean.is_finite() && c.s12.mean.is_finite() {
+                    c.weight()
+                } else {
+                    0.0
+                }
+            } else if short_only {
                 0.0
             } else {
                 self.combine[h].weight()
@@ -553,7 +616,11 @@ impl DirectEstimator {
             self.family_weight[h] = u;
             let (b, l, sh, fa) = (
                 &mut self.params.beta[h],
-                &self.beta_long[h],
+                if frozen {
+                    &self.beta_frozen[h]
+                } else {
+                    &self.beta_long[h]
+                },
                 &self.beta_short[h],
                 &self.beta_family[h],
             );
@@ -620,6 +687,8 @@ impl DirectEstimator {
         }
         self.clean_from = t;
         self.family_ready = false;
+        self.family_ratio = Ewma::new(self.family_ratio.alpha);
+        self.family_consistent = false;
         self.family_weight = [0.0; MAX_STEPS];
         self.next_fit = self
             .family
@@ -667,6 +736,7 @@ impl DirectEstimator {
             self.rls.reset();
             self.rls_short.reset();
             (self.quarantine_left, self.relearn_left, self.long_from) = (0, 0, self.t);
+            self.frozen_left = 0;
             self.new_sea(self.t);
             for b in self
                 .params
@@ -739,6 +809,7 @@ impl DirectEstimator {
     /// has had RELEARN_S, then the combination weights decide.
     fn detect_change(&mut self, quick: f64, slow: f64) {
         self.relearn_left = self.relearn_left.saturating_sub(1);
+        self.frozen_left = self.frozen_left.saturating_sub(1);
         if self.quarantine_left > 0 {
             self.quarantine_left -= 1;
             if self.quarantine_left == 0 {
@@ -759,10 +830,12 @@ impl DirectEstimator {
         if self.t < ready {
             return;
         }
-        if quick > CHANGE_RATIO * slow && self.change_left == 0 {
+        let family_change = self.family_watch();
+        if (quick > CHANGE_RATIO * slow || family_change) && self.change_left == 0 {
             self.counters.changes += 1;
             tracing::info!(
                 through = self.t - 1,
+                by_family_bank = family_change,
                 "direct model: change of sea state detected"
             );
             self.change_left = (CHANGE_HOLD_S / self.spec.dt) as u64;
@@ -771,6 +844,18 @@ impl DirectEstimator {
             self.rls_short
                 .set_forgetting(fast.min(self.spec.forgetting));
             if self.n_short < self.n {
+                // An established long bank becomes the frozen candidate (during an
+                // earlier change's quarantine or relearning the frozen one is older and
+                // stays).
+                if self.quarantine_left == 0 && self.relearn_left == 0 {
+                    *self.beta_frozen = *self.beta_long;
+                    for c in self.combine_frozen.iter_mut() {
+                        *c = Combination::new(c.s11.alpha);
+                    }
+                }
+                if self.frozen_left > 0 || (self.quarantine_left == 0 && self.relearn_left == 0) {
+                    self.frozen_left = self.layout.span as u64 + (RELEARN_S / self.spec.dt) as u64;
+                }
                 self.quarantine_left = self.layout.span as u64;
             } else {
                 self.rls.set_forgetting(fast.min(self.spec.forgetting));
@@ -782,6 +867,19 @@ impl DirectEstimator {
                 self.rls_short.set_forgetting(self.spec.forgetting);
             }
         }
+    }
+
+    /// The family bank's change detection (see FAMILY_WATCH_S): true when its errors,
+    /// consistent with its fit until now, have risen to FAMILY_CHANGE_RATIO × the fit's.
+    fn family_watch(&mut self) -> bool {
+        let r = self.family_ratio;
+        if r.weight < 1.0 - (-1.0f64).exp() || !r.mean.is_finite() {
+            return false;
+        }
+        if r.mean <= FAMILY_CONSISTENT {
+            self.family_consistent = true;
+        }
+        self.family_consistent && r.mean > FAMILY_CHANGE_RATIO
     }
 
     fn publish_sd(&mut self) {

@@ -94,6 +94,12 @@ impl FamilyBank {
         self.fits = 0;
     }
 
+    /// The error variance of the last fit's β at horizon h on the measured target, if
+    /// the sea is the fitted one ([`Projector::expected_error_var`]).
+    pub fn expected_error_var(&self, h: usize) -> f64 {
+        self.projector.expected_error_var(h)
+    }
+
     /// The last fit, if any.
     pub fn last(&self) -> Option<Fit> {
         self.last

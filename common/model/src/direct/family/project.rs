@@ -43,6 +43,10 @@ pub struct Projector {
     gram: Vec<f64>,
     chol: Vec<f64>,
     rhs: Vec<f64>,
+    rhs0: Vec<f64>,
+    /// Error variance of the last projection's β_h at each horizon, measured target
+    /// (its noise included), if the sea is the fitted one.
+    expected: [f64; MAX_STEPS],
 }
 
 impl Projector {
@@ -107,6 +111,8 @@ impl Projector {
             gram: vec![0.0; m * m],
             chol: vec![0.0; m * m],
             rhs: vec![0.0; m * steps],
+            rhs0: vec![0.0; m],
+            expected: [f64::NAN; MAX_STEPS],
         }
     }
 
@@ -117,6 +123,15 @@ impl Projector {
 
     pub fn layout(&self) -> &Layout {
         &self.layout
+    }
+
+    /// The error variance the last projected β_h (h = 1..steps) would have on the
+    /// measured target z_{t+h} − z_t if the sea were the fitted one: Var x + Var μ̂ −
+    /// αᵀc_h (the Wiener error of the prefix) plus the target's own noise. What the
+    /// estimator holds the family bank's errors against to see a change of sea state
+    /// that its own detector missed.
+    pub fn expected_error_var(&self, h: usize) -> f64 {
+        self.expected[h - 1]
     }
 
     /// β_h over φ (h = 1..steps into `beta[h − 1]`) of the sea `scale² · shape` seen
@@ -200,7 +215,10 @@ impl Projector {
                 *r = acc;
             }
             rhs[0] += mean_var.max(0.0);
+            self.rhs0.copy_from_slice(rhs);
             cholesky_solve(&self.chol, rhs, m);
+            let explained: f64 = self.rhs0.iter().zip(rhs.iter()).map(|(c, a)| c * a).sum();
+            self.expected[h] = (total + mean_var.max(0.0) - explained).max(0.0) + noise_var;
             // α predicts x_{t+h} − μ from f∗(y − μ); β predicts z_{t+h} − z_t from φ, whose
             // level is z_t itself: β_level = α_level − 1 and the constant carries the mean.
             b.fill(0.0);

@@ -137,6 +137,13 @@ fn projection_predicts_as_the_exact_projection() {
         .projector
         .project(&ROLL, SCALE2, NOISE_VAR, 0.0, 0.0, &mut beta));
     for (h, exact) in EXACT_RMS {
+        // The projection's own figure for its error (noise-free target) is basis.py's
+        // within the cells' quadrature (measured 2.5 % low at h = 10).
+        let own = (bank.expected_error_var(h) - NOISE_VAR).sqrt();
+        assert!(
+            (own / exact - 1.0).abs() < 0.05,
+            "h = {h}: own {own} vs {exact}"
+        );
         let r = rms(&beta, &x, &y, h, 2_000..44_000);
         // 2100 s of a narrow-band sea: the sample RMS scatters by a few per cent.
         assert!(
