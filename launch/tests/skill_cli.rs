@@ -124,15 +124,10 @@ fn heading_near_its_increment_limit_and_calibrated() {
     }
 }
 
-/// Adaptation: moderate → rough (Hs 2.5 → 5 m, Tp 8 → 11 s) at 250 s; the window 60–120 s
-/// after the change, the "within 1.2× in ≤ 60 s". Measured (seed 1): pitch
-/// 1.05/1.12, roll 1.14/1.22 (0.5/1.0 s); without the family bank 1.30/1.57 and 1.46/1.80,
-/// which these bounds reject. Regression bounds, not the target: with the change at 200 s
-/// the detection does not fire on pitch, the bank refits only every 60 s across the two
-/// seas, and pitch is at 1.17/1.31 (docs/skill.md). The limits may be wide right after a
-/// change (their 20 s memory still holds the first minute's errors), never narrow.
-#[test]
-fn change_of_sea_state_is_followed_within_a_minute() {
+/// `swellcast skill` of a moderate → rough change (Hs 2.5 → 5 m, Tp 8 → 11 s) at 250 s,
+/// scored on the 60–120 s after it (the "within 1.2× in ≤ 60 s"): the direct
+/// rows of `channels` as (channel, horizon, angle/limit, cov95).
+fn adaptation(seed: &str, channels: &str) -> Vec<(String, f64, f64, f64)> {
     let v = skill(&[
         "--sea",
         "moderate",
@@ -149,23 +144,57 @@ fn change_of_sea_state_is_followed_within_a_minute() {
         "--horizon",
         "0.5,1.0",
         "--channel",
-        "pitch,roll",
+        channels,
         "--model",
         "direct",
+        "--seed",
+        seed,
     ]);
-    let direct = rows(&v, "direct");
-    assert_eq!(direct.len(), 4);
-    for r in direct {
-        let a = num(r, "ratio", Some(0));
-        let bound = if r["channel"] == "pitch" { 1.25 } else { 1.3 };
-        assert!(
-            a < bound,
-            "{} at {} s: angle/limit {a} (bound {bound})",
-            r["channel"],
-            r["horizon_s"]
-        );
-        let c95 = num(r, "cover95", None);
-        assert!(c95 >= 0.9, "cov95 {c95}");
+    rows(&v, "direct")
+        .into_iter()
+        .map(|r| {
+            (
+                r["channel"].as_str().unwrap_or("?").to_string(),
+                r["horizon_s"].as_f64().unwrap_or(f64::NAN),
+                num(r, "ratio", Some(0)),
+                num(r, "cover95", None),
+            )
+        })
+        .collect()
+}
+
+/// Adaptation, seed 1, where the model's own detector sees the change. Measured
+/// (0.5/1.0 s): pitch 1.06/1.13, roll 1.14/1.20, def_bow 1.03/1.05; without the family
+/// bank 1.30/1.57, 1.46/1.80 and 1.10/1.15, and def_bow without the bank's Gaussian
+/// members 1.14/1.20 — which these regression bounds reject. The limits may be wide
+/// right after a change (their 20 s memory still holds the first minute's errors), never
+/// narrow.
+#[test]
+fn change_of_sea_state_is_followed_within_a_minute() {
+    let rows = adaptation("1", "pitch,roll,def_bow");
+    assert_eq!(rows.len(), 6);
+    for (channel, h, a, c95) in rows {
+        let bound = match channel.as_str() {
+            "pitch" => 1.2,
+            "roll" => 1.25,
+            _ => 1.12,
+        };
+        assert!(a < bound, "{channel} at {h} s: angle/limit {a} (bound {bound})");
+        assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
+    }
+}
+
+/// Adaptation, seed 5: the model's 3 s/20 s detector misses the change on pitch and the
+/// family bank's own detector (its errors against its fit's expected error) finds it.
+/// Measured 1.11/1.22 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
+/// rejects.
+#[test]
+fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {
+    let rows = adaptation("5", "pitch");
+    assert_eq!(rows.len(), 2);
+    for (channel, h, a, c95) in rows {
+        assert!(a < 1.32, "{channel} at {h} s: angle/limit {a} (bound 1.32)");
+        assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
     }
 }
 
