@@ -179,7 +179,10 @@ fn change_of_sea_state_is_followed_within_a_minute() {
             "roll" => 1.25,
             _ => 1.12,
         };
-        assert!(a < bound, "{channel} at {h} s: angle/limit {a} (bound {bound})");
+        assert!(
+            a < bound,
+            "{channel} at {h} s: angle/limit {a} (bound {bound})"
+        );
         assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
     }
 }

@@ -846,14 +846,20 @@ impl DirectEstimator {
             if self.n_short < self.n {
                 // An established long bank becomes the frozen candidate (during an
                 // earlier change's quarantine or relearning the frozen one is older and
-                // stays).
-                if self.quarantine_left == 0 && self.relearn_left == 0 {
+                // stays). Not for a heading: its change of regime is a turn, and the old
+                // β's constant carries the old rate of turn (measured: a 2 °/s turn
+                // 15–60 s after its onset, 1 s ahead, 0.03° rms without the candidate,
+                // 0.14° with it).
+                let established = self.quarantine_left == 0 && self.relearn_left == 0;
+                if self.spec.circular {
+                    self.frozen_left = 0;
+                } else if established {
                     *self.beta_frozen = *self.beta_long;
                     for c in self.combine_frozen.iter_mut() {
                         *c = Combination::new(c.s11.alpha);
                     }
                 }
-                if self.frozen_left > 0 || (self.quarantine_left == 0 && self.relearn_left == 0) {
+                if !self.spec.circular && (self.frozen_left > 0 || established) {
                     self.frozen_left = self.layout.span as u64 + (RELEARN_S / self.spec.dt) as u64;
                 }
                 self.quarantine_left = self.layout.span as u64;

@@ -15,12 +15,20 @@ pub const NU_MAX: f64 = 6.0;
 /// ~1 % (checked against the exact lag-domain projection in the tests).
 pub const CELL_RATIO: f64 = 1.0 + 1.0 / 64.0;
 
+/// Lower end for a heading's projection: its drift (∫u) has power down to 0 Hz; what
+/// the regressors see below this (their responses vanish like ν at 0) is < 0.5 % of the
+/// turn rate's variance for the family's slowest drift.
+pub const NU_MIN_HEADING: f64 = 2e-4;
+
 /// The cells' edges, NU_MIN · CELL_RATIO^k up to NU_MAX.
 pub fn edges() -> Vec<f64> {
-    let q = ((NU_MAX / NU_MIN).ln() / CELL_RATIO.ln()).ceil() as usize;
-    (0..=q)
-        .map(|k| NU_MIN * CELL_RATIO.powi(k as i32))
-        .collect()
+    edges_from(NU_MIN)
+}
+
+/// The cells' edges from `lo`, lo · CELL_RATIO^k up to NU_MAX.
+pub fn edges_from(lo: f64) -> Vec<f64> {
+    let q = ((NU_MAX / lo).ln() / CELL_RATIO.ln()).ceil() as usize;
+    (0..=q).map(|k| lo * CELL_RATIO.powi(k as i32)).collect()
 }
 
 /// Centre of the cell between two edges.

@@ -13,24 +13,33 @@ use super::cells;
 use super::spectrum::{self, Shape, GRID_LEN};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// The grid's block-mean correlations r_d(k), k < blocks, at Hs = 1 (GRID_LEN × blocks),
-/// computed once per process for each (dt, d, blocks).
-fn block_correlations(dt: f64, d: usize, blocks: usize) -> Arc<[f64]> {
-    type Cache = Mutex<Vec<((u64, usize, usize), Arc<[f64]>)>>;
+/// The grid's block-mean correlations r_d(k), k < blocks, at unit scale (GRID_LEN ×
+/// blocks) — with `differenced`, those of the increments of the block means (a heading's
+/// stationary part) — and each shape's variance ∫S (GRID_LEN), computed once per process
+/// for each (dt, d, blocks, differenced).
+pub(super) fn block_correlations(
+    dt: f64,
+    d: usize,
+    blocks: usize,
+    differenced: bool,
+) -> (Arc<[f64]>, Arc<[f64]>) {
+    type Tables = (Arc<[f64]>, Arc<[f64]>);
+    type Cache = Mutex<Vec<((u64, usize, usize, bool), Tables)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
-    let key = (dt.to_bits(), d, blocks);
+    let key = (dt.to_bits(), d, blocks, differenced);
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     if let Ok(c) = cache.lock() {
         if let Some((_, v)) = c.iter().find(|(k, _)| *k == key) {
             return v.clone();
         }
     }
-    let mut quad = Quadrature::new(dt, d);
+    let mut quad = Quadrature::new(dt, d, differenced);
     let mut out = vec![0.0; GRID_LEN * blocks];
+    let mut var = vec![0.0; GRID_LEN];
     for (i, row) in out.chunks_mut(blocks).enumerate() {
-        quad.correlation(&spectrum::grid_shape(i), row);
+        var[i] = quad.correlation(&spectrum::grid_shape(i), row);
     }
-    let v: Arc<[f64]> = out.into();
+    let v: Tables = (out.into(), var.into());
     if let Ok(mut c) = cache.lock() {
         c.push((key, v.clone()));
     }
@@ -54,7 +63,8 @@ struct Quadrature {
 }
 
 impl Quadrature {
-    fn new(dt: f64, d: usize) -> Self {
+    /// `differenced`: of the increments of the block means, |1 − e^{−iνd·dt}|² more.
+    fn new(dt: f64, d: usize, differenced: bool) -> Self {
         let edges = cells::edges();
         let q = edges.len() - 1;
         let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
@@ -63,6 +73,9 @@ impl Quadrature {
             let x = 0.5 * w * dt;
             let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
             weight[k] = dir * dir;
+            if differenced {
+                weight[k] *= 2.0 * (1.0 - (w * d as f64 * dt).cos());
+            }
             step_cos[k] = (w * d as f64 * dt).cos();
         }
         Quadrature {
@@ -73,8 +86,8 @@ impl Quadrature {
         }
     }
 
-    /// r_d(k) of `shape` at Hs = 1 into `row` (k < row.len()).
-    fn correlation(&mut self, shape: &Shape, row: &mut [f64]) {
+    /// r_d(k) of `shape` at unit scale into `row` (k < row.len()); returns ∫S.
+    fn correlation(&mut self, shape: &Shape, row: &mut [f64]) -> f64 {
         row.fill(0.0);
         cells::integrate(shape, &self.edges, &mut self.power);
         for ((p, wt), sc) in self.power.iter().zip(&self.weight).zip(&self.step_cos) {
@@ -88,6 +101,7 @@ impl Quadrature {
                 cur = next;
             }
         }
+        self.power.iter().sum()
     }
 }
 
@@ -96,6 +110,8 @@ impl Quadrature {
 pub struct Fit {
     pub index: usize,
     pub shape: Shape,
+    /// A heading's turn rate ([`super::heading`]); None for a level channel.
+    pub drift: Option<super::heading::Drift>,
     pub scale2: f64,
     /// GLS mean of the record (in the units of the samples given to [`BlockFit::fit`]).
     pub mean: f64,
@@ -124,7 +140,7 @@ impl BlockFit {
         BlockFit {
             d,
             blocks,
-            corr: block_correlations(dt, d, blocks),
+            corr: block_correlations(dt, d, blocks, false).0,
             y: vec![0.0; blocks],
             gamma: vec![0.0; blocks],
             phi: vec![0.0; blocks],
@@ -206,6 +222,7 @@ impl BlockFit {
         Some(Fit {
             index: top.1,
             shape: spectrum::grid_shape(top.1),
+            drift: None,
             scale2,
             mean,
             mean_var,
@@ -259,9 +276,8 @@ impl BlockFit {
 
     /// Exact Gaussian log-likelihood (constants dropped) of the block means under
     /// γ(k) = c·r_i(k) + noise·δ_k with the mean profiled out by generalised least squares,
-    /// its quadratic form Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), μ̂ and its variance 1/(1ᵀΓ⁻¹1).
-    /// Durbin–Levinson: the
-    /// innovations of y and of the vector of ones whiten both at once, O(n²).
+    /// its quadratic form Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), μ̂ and its variance 1/(1ᵀΓ⁻¹1)
+    /// ([`gls_loglik`]).
     ///
     /// Why GLS and not the record's mean: a minute of a narrow-band sea does not average
     /// out (part cycles), and the family has no power at 0 Hz, so subtracting the
@@ -270,48 +286,61 @@ impl BlockFit {
     /// cycles; an unknown mean left to the regressors instead would cost the projected
     /// predictor 1.12/1.21× on the rough roll (basis.py with a random level).
     fn loglik(&mut self, i: usize, c: f64, block_noise: f64) -> (f64, f64, f64, f64) {
-        let bad = (f64::NEG_INFINITY, f64::INFINITY, 0.0, 0.0);
         let nb = self.blocks;
         let r = &self.corr[i * nb..(i + 1) * nb];
         for (g, x) in self.gamma.iter_mut().zip(r) {
             *g = c * x;
         }
         self.gamma[0] += block_noise;
-        let g = &self.gamma;
-        let (phi, prev, y) = (&mut self.phi, &mut self.prev, &self.y);
-        let mut v = g[0];
-        let (mut logdet, mut syy, mut sy1, mut s11) = (v.ln(), y[0] * y[0] / v, y[0] / v, 1.0 / v);
-        for k in 1..nb {
-            // order-k coefficients φ_{k,1..k} from order k − 1
-            let mut acc = g[k];
-            for j in 1..k {
-                acc -= phi[j - 1] * g[k - j];
-            }
-            let kap = acc / v;
-            prev[..k - 1].copy_from_slice(&phi[..k - 1]);
-            for j in 1..k {
-                phi[j - 1] = prev[j - 1] - kap * prev[k - 1 - j];
-            }
-            phi[k - 1] = kap;
-            v *= 1.0 - kap * kap;
-            if v.is_nan() || v <= 0.0 {
-                return bad;
-            }
-            let (mut e, mut e1) = (y[k], 1.0);
-            for j in 1..=k {
-                e -= phi[j - 1] * y[k - j];
-                e1 -= phi[j - 1];
-            }
-            logdet += v.ln();
-            syy += e * e / v;
-            sy1 += e * e1 / v;
-            s11 += e1 * e1 / v;
+        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.prev)
+    }
+}
+
+/// Exact Gaussian log-likelihood (constants dropped) of `y` under the Toeplitz covariance
+/// `g` (g.len() ≥ y.len()) with the mean profiled out by generalised least squares: (log
+/// likelihood, Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), μ̂, Var μ̂ = 1/(1ᵀΓ⁻¹1)). Durbin–Levinson: the
+/// innovations of y and of the vector of ones whiten both at once, O(n²); `phi` and
+/// `prev` are scratch of y's length.
+pub(super) fn gls_loglik(
+    g: &[f64],
+    y: &[f64],
+    phi: &mut [f64],
+    prev: &mut [f64],
+) -> (f64, f64, f64, f64) {
+    let bad = (f64::NEG_INFINITY, f64::INFINITY, 0.0, 0.0);
+    let nb = y.len();
+    let mut v = g[0];
+    let (mut logdet, mut syy, mut sy1, mut s11) = (v.ln(), y[0] * y[0] / v, y[0] / v, 1.0 / v);
+    for k in 1..nb {
+        // order-k coefficients φ_{k,1..k} from order k − 1
+        let mut acc = g[k];
+        for j in 1..k {
+            acc -= phi[j - 1] * g[k - j];
         }
-        let mu = sy1 / s11;
-        let quad = (syy - sy1 * mu).max(0.0);
-        if !(quad.is_finite() && mu.is_finite()) {
+        let kap = acc / v;
+        prev[..k - 1].copy_from_slice(&phi[..k - 1]);
+        for j in 1..k {
+            phi[j - 1] = prev[j - 1] - kap * prev[k - 1 - j];
+        }
+        phi[k - 1] = kap;
+        v *= 1.0 - kap * kap;
+        if v.is_nan() || v <= 0.0 {
             return bad;
         }
-        (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
+        let (mut e, mut e1) = (y[k], 1.0);
+        for j in 1..=k {
+            e -= phi[j - 1] * y[k - j];
+            e1 -= phi[j - 1];
+        }
+        logdet += v.ln();
+        syy += e * e / v;
+        sy1 += e * e1 / v;
+        s11 += e1 * e1 / v;
     }
+    let mu = sy1 / s11;
+    let quad = (syy - sy1 * mu).max(0.0);
+    if !(quad.is_finite() && mu.is_finite()) {
+        return bad;
+    }
+    (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
 }

@@ -17,12 +17,14 @@
 //! the fit.
 
 pub mod cells;
+pub mod heading;
 pub mod likelihood;
 pub mod project;
 pub mod spectrum;
 
 use super::regressors::Regressors;
 use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
+use heading::IncrementFit;
 use likelihood::{BlockFit, Fit};
 use project::Projector;
 
@@ -41,9 +43,15 @@ const COLD_EVERY: u32 = 30;
 /// more of the new sea to see.
 const STAGES: [usize; 3] = [2, 3, 4];
 
+/// One fit per stage (record `family_s` · STAGES[k] / 2), shortest first: of the block
+/// means for a level channel, of their increments for a heading ([`heading`]).
+enum Stages {
+    Level(Vec<BlockFit>),
+    Heading(Vec<IncrementFit>),
+}
+
 pub struct FamilyBank {
-    /// One fit per stage (record `family_s` · STAGES[k] / 2), shortest first.
-    stages: Vec<BlockFit>,
+    stages: Stages,
     projector: Projector,
     last: Option<Fit>,
     fits: u32,
@@ -52,24 +60,29 @@ pub struct FamilyBank {
 impl FamilyBank {
     /// The bank of `spec.family_s` seconds of record, covering φ's prefix of that span
     /// (no deeper than the record, so the bank can serve as soon as the record is clean).
-    /// None when off (0), for a heading (not a stationary sea), or when the record does
-    /// not fit the history ring.
+    /// None when off (0) or when the record does not fit the history ring.
     pub fn new(spec: &DirectSpec) -> Option<Self> {
-        if spec.circular || spec.family_s <= 0.0 {
+        if spec.family_s <= 0.0 {
             return None;
         }
         let d = ((BLOCK_S / spec.dt).round() as usize).max(1);
         let blocks = (spec.family_s / (d as f64 * spec.dt)).round() as usize;
         let layout = spec.prefix_layout(spec.family_s);
-        if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d || !layout.level {
+        if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d {
             return None;
         }
-        let stages = STAGES
+        let ds = STAGES
             .iter()
             .map(|k| d * k / STAGES[0])
-            .filter(|dk| blocks * dk < MAX_SPAN)
-            .map(|dk| BlockFit::new(spec.dt, dk, blocks))
-            .collect();
+            .filter(|dk| blocks * dk < MAX_SPAN);
+        let stages = if layout.level {
+            Stages::Level(ds.map(|dk| BlockFit::new(spec.dt, dk, blocks)).collect())
+        } else {
+            Stages::Heading(
+                ds.map(|dk| IncrementFit::new(spec.dt, dk, blocks))
+                    .collect(),
+            )
+        };
         Some(FamilyBank {
             stages,
             projector: Projector::new(layout, spec.steps, spec.dt),
@@ -80,7 +93,10 @@ impl FamilyBank {
 
     /// Samples of clean record the first fit needs.
     pub fn window(&self) -> usize {
-        self.stages.first().map_or(usize::MAX, BlockFit::window)
+        match &self.stages {
+            Stages::Level(s) => s.first().map_or(usize::MAX, BlockFit::window),
+            Stages::Heading(s) => s.first().map_or(usize::MAX, IncrementFit::window),
+        }
     }
 
     /// Regressors of φ's prefix that the bank's β covers.
@@ -116,24 +132,52 @@ impl FamilyBank {
         noise_var: f64,
         beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
     ) -> bool {
-        let Some(stage) = self.stages.iter_mut().rev().find(|f| f.window() <= clean) else {
-            return false;
-        };
         let warm = self
             .last
             .filter(|_| !self.fits.is_multiple_of(COLD_EVERY))
             .map(|f| f.index);
         self.fits = self.fits.wrapping_add(1);
-        let Some(fit) = stage.fit(|k| regs.lag(k), noise_var, warm) else {
+        let lag = |k| regs.lag(k);
+        let projected = match &mut self.stages {
+            Stages::Level(s) => {
+                let Some(stage) = s.iter_mut().rev().find(|f| f.window() <= clean) else {
+                    return false;
+                };
+                let Some(fit) = stage.fit(lag, noise_var, warm) else {
+                    return false;
+                };
+                let mean = fit.mean + regs.origin();
+                self.projector
+                    .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
+                    .then_some(fit)
+            }
+            Stages::Heading(s) => {
+                let Some(stage) = s.iter_mut().rev().find(|f| f.window() <= clean) else {
+                    return false;
+                };
+                let Some(fit) = stage.fit(lag, noise_var, warm) else {
+                    return false;
+                };
+                // The mean increment of the block means is the mean turn rate × d.
+                let d = stage.block() as f64;
+                fit.drift
+                    .is_some_and(|drift| {
+                        self.projector.project_heading(
+                            &fit.shape,
+                            fit.scale2,
+                            drift,
+                            noise_var,
+                            fit.mean / d,
+                            fit.mean_var / (d * d),
+                            beta,
+                        )
+                    })
+                    .then_some(fit)
+            }
+        };
+        let Some(fit) = projected else {
             return false;
         };
-        let mean = fit.mean + regs.origin();
-        if !self
-            .projector
-            .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
-        {
-            return false;
-        }
         self.last = Some(fit);
         true
     }

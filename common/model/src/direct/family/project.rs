@@ -12,6 +12,7 @@
 //! is exact. Everything sized at construction: `project` does not allocate.
 
 use super::cells;
+use super::heading::Drift;
 use super::spectrum::Shape;
 use crate::direct::regressors::Layout;
 use crate::direct::{MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
@@ -34,6 +35,12 @@ pub struct Projector {
     im: Vec<f64>,
     /// Σ_k f_i[k] f_j[k], (n − 1)².
     noise_gram: Vec<f64>,
+    /// f_i[0] (each regressor's weight on the newest sample) and −Σ_k k f_i[k] (its
+    /// response to a unit ramp, for a heading's mean turn rate).
+    tap0: Vec<f64>,
+    ramp: Vec<f64>,
+    /// Scratch: a heading's drift power per cell.
+    drift_power: Vec<f64>,
     /// cos / sin(ν_q h dt), h = 1..steps: [(h − 1)·Q + q].
     cos_h: Vec<f64>,
     sin_h: Vec<f64>,
@@ -54,7 +61,11 @@ impl Projector {
     pub fn new(layout: Layout, steps: usize, dt: f64) -> Self {
         let n = layout.count();
         let m = n - 1;
-        let edges = cells::edges();
+        let edges = if layout.level {
+            cells::edges()
+        } else {
+            cells::edges_from(cells::NU_MIN_HEADING)
+        };
         let nu: Vec<f64> = edges.windows(2).map(cells::centre).collect();
         let q = nu.len();
         let (mut re, mut im) = (vec![0.0; m * q], vec![0.0; m * q]);
@@ -80,6 +91,11 @@ impl Projector {
                 im[i * q + qi] = b;
             }
         }
+        let tap0: Vec<f64> = taps.iter().map(|t| t[0]).collect();
+        let ramp: Vec<f64> = taps
+            .iter()
+            .map(|t| -t.iter().enumerate().map(|(k, v)| k as f64 * v).sum::<f64>())
+            .collect();
         let mut noise_gram = vec![0.0; m * m];
         for i in 0..m {
             for j in 0..m {
@@ -104,6 +120,9 @@ impl Projector {
             re,
             im,
             noise_gram,
+            tap0,
+            ramp,
+            drift_power: vec![0.0; q],
             cos_h,
             sin_h,
             density: vec![0.0; q],
@@ -151,6 +170,18 @@ impl Projector {
         if !self.level || self.n < 2 {
             return false;
         }
+        self.project_level(shape, scale2, noise_var, mean, mean_var, beta)
+    }
+
+    fn project_level(
+        &mut self,
+        shape: &Shape,
+        scale2: f64,
+        noise_var: f64,
+        mean: f64,
+        mean_var: f64,
+        beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
+    ) -> bool {
         let q = self.nu.len();
         let m = self.n - 1;
         cells::integrate(shape, &self.edges, &mut self.density);
@@ -227,6 +258,124 @@ impl Projector {
             }
             b[0] = mean * (1.0 - rhs[0]);
             b[1] -= 1.0;
+        }
+        true
+    }
+
+    /// β_h of a heading (φ without a level; every regressor a difference, Σ_k f_i[k] =
+    /// 0) for the member `scale2 · (shape/Var shape + ρ S_u/ω²)` ([`super::heading`]) with
+    /// white noise `noise_var`, mean turn rate `rate` per sample, uncertain by `rate_var`.
+    /// The target z_{t+h} − z_t is itself a difference: its cross-covariance with φ_i is
+    /// ∫ S Re((e^{iνh·dt} − 1) F_i*) dν − σ² f_i[0]. The rate's error δ moves φ_i by
+    /// g_i δ (g the ramp response) and the target by h δ: with α the weights on φ, the
+    /// constant is (h − αᵀg)·rate and the normal equations gain Var(rate)·(g gᵀ, h g)
+    /// (as a level channel's mean error enters through its level). False (β untouched)
+    /// if φ has a level or the normal equations are not positive definite.
+    #[allow(clippy::too_many_arguments)]
+    pub fn project_heading(
+        &mut self,
+        shape: &Shape,
+        scale2: f64,
+        drift: Drift,
+        noise_var: f64,
+        rate: f64,
+        rate_var: f64,
+        beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
+    ) -> bool {
+        if self.level || self.n < 2 {
+            return false;
+        }
+        let q = self.nu.len();
+        let m = self.n - 1;
+        cells::integrate(shape, &self.edges, &mut self.density);
+        let vx: f64 = self.density.iter().sum();
+        if !(vx.is_finite() && vx > 0.0) {
+            return false;
+        }
+        let f = |w: f64| Drift::rate_density(drift.alpha, w) / (w * w);
+        let (mut peak_x, mut peak_u) = (0.0f64, 0.0f64);
+        for ((d, u), e) in self
+            .density
+            .iter_mut()
+            .zip(self.drift_power.iter_mut())
+            .zip(self.edges.windows(2))
+        {
+            let width = e[1] - e[0];
+            *d *= scale2 / vx;
+            *u = scale2 * drift.ratio * width * (f(e[0]) + 4.0 * f(cells::centre(e)) + f(e[1]))
+                / 6.0;
+            peak_x = peak_x.max(*d / width);
+            peak_u = peak_u.max(*u / width);
+        }
+        self.active.clear();
+        for (k, e) in self.edges.windows(2).enumerate() {
+            let width = e[1] - e[0];
+            if self.density[k] > NEGLIGIBLE * peak_x * width
+                || self.drift_power[k] > NEGLIGIBLE * peak_u * width
+            {
+                self.active.push(k);
+            }
+        }
+        for (d, u) in self.density.iter_mut().zip(&self.drift_power) {
+            *d += u;
+        }
+        let noise_var = noise_var.max(1e-9 * scale2);
+        let rate_var = rate_var.max(0.0);
+        for i in 0..m {
+            for j in 0..=i {
+                let (ri, ii, rj, ij) = (
+                    &self.re[i * q..(i + 1) * q],
+                    &self.im[i * q..(i + 1) * q],
+                    &self.re[j * q..(j + 1) * q],
+                    &self.im[j * q..(j + 1) * q],
+                );
+                let mut s = 0.0;
+                for &k in &self.active {
+                    s += self.density[k] * (ri[k] * rj[k] + ii[k] * ij[k]);
+                }
+                let g = s
+                    + noise_var * self.noise_gram[i * m + j]
+                    + rate_var * self.ramp[i] * self.ramp[j];
+                self.gram[i * m + j] = g;
+                self.gram[j * m + i] = g;
+            }
+        }
+        let ridge = 1e-12 * (0..m).map(|i| self.gram[i * m + i]).sum::<f64>() / m as f64;
+        for i in 0..m {
+            self.gram[i * m + i] += ridge;
+        }
+        if !cholesky(&self.gram, &mut self.chol, m) {
+            return false;
+        }
+        for (h, b) in beta.iter_mut().enumerate().take(self.steps) {
+            let hs = (h + 1) as f64;
+            let (c, s) = (
+                &self.cos_h[h * q..(h + 1) * q],
+                &self.sin_h[h * q..(h + 1) * q],
+            );
+            let mut target_var = 2.0 * noise_var + hs * hs * rate_var;
+            for &k in &self.active {
+                target_var += self.density[k] * 2.0 * (1.0 - c[k]);
+            }
+            let rhs = &mut self.rhs[h * m..(h + 1) * m];
+            for (i, r) in rhs.iter_mut().enumerate() {
+                let (ri, ii) = (&self.re[i * q..(i + 1) * q], &self.im[i * q..(i + 1) * q]);
+                let mut acc = 0.0;
+                for &k in &self.active {
+                    acc += self.density[k] * ((c[k] - 1.0) * ri[k] + s[k] * ii[k]);
+                }
+                *r = acc - noise_var * self.tap0[i] + rate_var * hs * self.ramp[i];
+            }
+            self.rhs0.copy_from_slice(rhs);
+            cholesky_solve(&self.chol, rhs, m);
+            let explained: f64 = self.rhs0.iter().zip(rhs.iter()).map(|(c, a)| c * a).sum();
+            self.expected[h] = (target_var - explained).max(noise_var);
+            b.fill(0.0);
+            for (bi, a) in b[1..self.n].iter_mut().zip(rhs.iter()) {
+                *bi = *a;
+            }
+            let gain: f64 = rhs.iter().zip(&self.ramp).map(|(a, g)| a * g).sum();
+            b[0] = (hs - gain) * rate;
         }
         true
     }

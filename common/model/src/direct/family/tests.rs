@@ -87,7 +87,19 @@ fn rms(
     h: usize,
     range: std::ops::Range<usize>,
 ) -> f64 {
-    let layout = Layout::new(&spec());
+    rms_with(&spec(), beta, x, y, h, range)
+}
+
+/// [`rms`] with the regressors of `spec`.
+fn rms_with(
+    spec: &DirectSpec,
+    beta: &[[f64; MAX_REGRESSORS]; MAX_STEPS],
+    x: &[f64],
+    y: &[f64],
+    h: usize,
+    range: std::ops::Range<usize>,
+) -> f64 {
+    let layout = Layout::new(spec);
     let mut regs = Regressors::new(layout);
     let mut phi = [0.0; MAX_REGRESSORS];
     let (mut s, mut count) = (0.0, 0);
@@ -236,6 +248,151 @@ fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
                 eprintln!(
                     "record {clean}, window {wi}: {:?} h = {h}: {r:.3}",
                     fit.shape
+                );
+                ratio2[k] += r * r / windows as f64;
+            }
+        }
+        for (k, r2) in ratio2.iter().enumerate() {
+            assert!(
+                r2.sqrt() < bound,
+                "record {clean}, horizon {k}: {}",
+                r2.sqrt()
+            );
+        }
+    }
+}
+
+/// The rough preset's yaw without its share of roll: wave part σ 0.6°, α 0.02, 8 s; turn
+/// rate σ_u 0.05 °/s, α_u 0.002; white noise 0.005°.
+const YAW: Shape = Shape::Gaussian {
+    period: 8.0,
+    alpha: 0.02,
+};
+const YAW_SCALE2: f64 = 0.36;
+const YAW_DRIFT: heading::Drift = heading::Drift {
+    alpha: 0.002,
+    ratio: 0.0025 / 0.36,
+};
+const YAW_NOISE_VAR: f64 = 2.5e-5;
+/// `swellcast skill --sea yaw-only.toml --json` (that sea: the channel above, heading
+/// course 45°, no quantum), lim_ang at 0.5 s and 1.0 s:
+/// swellcast_sea::heading_prediction_limit, the best linear predictor from the noisy
+/// past increments.
+const YAW_LIMIT: [(usize, f64); 2] = [(10, 0.011629953743763011), (20, 0.03289628034384712)];
+
+fn heading_spec() -> DirectSpec {
+    DirectSpec {
+        family_s: 50.0,
+        ..DirectSpec::default_for(DT, true, 1.0)
+    }
+}
+
+/// The heading projection of the true member predicts near the heading's limit (its own
+/// figure for its error; the 50 s prefix of φ costs a little).
+#[test]
+fn heading_projection_is_near_the_increment_limit() {
+    let mut bank = FamilyBank::new(&heading_spec()).expect("a heading has a family bank");
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    assert!(bank.projector.project_heading(
+        &YAW,
+        YAW_SCALE2,
+        YAW_DRIFT,
+        YAW_NOISE_VAR,
+        0.0,
+        0.0,
+        &mut beta
+    ));
+    for (h, limit) in YAW_LIMIT {
+        let own = (bank.expected_error_var(h) - YAW_NOISE_VAR).sqrt();
+        eprintln!("h = {h}: own {own} limit {limit} ratio {}", own / limit);
+        assert!(
+            own / limit > 0.99 && own / limit < 1.06,
+            "h = {h}: {own} vs {limit}"
+        );
+    }
+}
+
+/// n samples of a heading: YAW's wave part (random phases, as `sea_of`) plus the
+/// integral of a turn rate of YAW_DRIFT (random phases on a 0.0005 rad/s grid, each
+/// component integrated exactly), and the same with white noise.
+fn heading_sea(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let (wave, _) = sea_of(&YAW, YAW_SCALE2, 0.0, 0.02, n, seed);
+    let mut rng = Noise(seed ^ 0x5eed);
+    let sigma_u2 = YAW_DRIFT.ratio * YAW_SCALE2;
+    let step = 0.0005;
+    let comps: Vec<(f64, f64, f64)> = (1..800)
+        .map(|k| {
+            let w = k as f64 * step;
+            let amp = (sigma_u2 * heading::Drift::rate_density(YAW_DRIFT.alpha, w) * step).sqrt();
+            (w, amp, std::f64::consts::TAU * rng.uniform())
+        })
+        .collect();
+    let x: Vec<f64> = (0..n)
+        .map(|k| {
+            let t = k as f64 * DT;
+            let drift: f64 = comps
+                .iter()
+                .map(|(w, a, p)| a / w * ((w * t + p).sin() - p.sin()))
+                .sum();
+            45.0 + drift + wave[k]
+        })
+        .collect();
+    let y = x
+        .iter()
+        .map(|v| v + YAW_NOISE_VAR.sqrt() * rng.normal())
+        .collect();
+    (x, y)
+}
+
+/// Fits of 50 s and of 100 s of a heading pick a Gaussian wave part and predict near the
+/// true member's projection.
+#[test]
+fn a_heading_fit_predicts_near_the_true_members_projection() {
+    let spec = heading_spec();
+    let mut bank = FamilyBank::new(&spec).expect("family bank");
+    let (x, y) = heading_sea(24_000, 3);
+    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    assert!(bank.projector.project_heading(
+        &YAW,
+        YAW_SCALE2,
+        YAW_DRIFT,
+        YAW_NOISE_VAR,
+        0.0,
+        0.0,
+        &mut exact
+    ));
+    let range = 4_000..24_000;
+    let reference: Vec<f64> = [10, 20]
+        .iter()
+        .map(|h| rms_with(&spec, &exact, &x, &y, *h, range.clone()))
+        .collect();
+    for (k, (h, limit)) in YAW_LIMIT.iter().enumerate() {
+        // The synthesis against the limit: the true member's β on this record.
+        eprintln!(
+            "h = {h}: true member {:.3} x the limit",
+            reference[k] / limit
+        );
+    }
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    for (clean, bound) in [(bank.window(), 1.12), (2 * bank.window(), 1.08)] {
+        let mut ratio2 = [0.0; 2];
+        let windows = 4;
+        for wi in 0..windows {
+            let end = 2_000 + wi * 2_000;
+            let mut regs = Regressors::new(*bank.projector.layout());
+            for &v in &y[..end] {
+                regs.push(v);
+            }
+            assert!(
+                bank.refit(&regs, clean, YAW_NOISE_VAR, &mut beta),
+                "window {wi}"
+            );
+            let fit = bank.last().expect("a fit");
+            for (k, h) in [10, 20].iter().enumerate() {
+                let r = rms_with(&spec, &beta, &x, &y, *h, range.clone()) / reference[k];
+                eprintln!(
+                    "record {clean}, window {wi}: {:?} {:?} h = {h}: {r:.3}",
+                    fit.shape, fit.drift
                 );
                 ratio2[k] += r * r / windows as f64;
             }

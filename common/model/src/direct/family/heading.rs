@@ -1,0 +1,332 @@
+//! The family for a heading: z = course + ∫u + x + noise, with x a member of the sea
+//! family ([`super::spectrum`]: the wave-induced yaw) and u a slowly varying turn rate of
+//! Gaussian correlation σ_u² e^{−α_u τ²} (the drift). A heading has no finite variance, so
+//! the fit works on the increments of its block means, which are stationary; their mean
+//! is the mean turn rate (fitted by GLS as a level channel's mean is).
+//!
+//! Why the drift must be in the model: over a one-second horizon the turn rate's
+//! departure from its mean over the record moves a heading by as much as the wave part
+//! (σ_u = 0.05 °/s against a 1 s limit of 0.033° on the rough preset's yaw); a predictor
+//! that treats the mean rate as known extrapolates the record's mean rate instead of the
+//! current one. The drift adds two axes to the grid: α_u and the ratio ρ = σ_u²/σ_x²
+//! (σ_x² the wave part's variance), both geometric.
+
+use super::likelihood::{block_correlations, gls_loglik, Fit};
+use super::spectrum::{self, GRID_LEN};
+use std::sync::Arc;
+
+/// α_u of the turn rate's correlation e^{−α_u τ²}: 0.0005–0.008 s⁻² (correlation times
+/// 45 s down to 11 s).
+pub const DRIFT_ALPHA_AXIS: (f64, f64, usize) = (0.0005, 2.0, 5);
+/// ρ = σ_u²/σ_x² in s⁻²: 10⁻⁴ … 3.3 (the presets' yaw: 0.007 rough, 0.028 moderate).
+pub const DRIFT_RATIO_AXIS: (f64, f64, usize) = (1e-4, 2.0, 16);
+/// Shapes × drifts.
+pub const HEADING_LEN: usize = GRID_LEN * DRIFT_ALPHA_AXIS.2 * DRIFT_RATIO_AXIS.2;
+
+/// The turn rate of a heading's member: correlation ratio · e^{−ατ²} relative to the wave
+/// part's variance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drift {
+    pub alpha: f64,
+    pub ratio: f64,
+}
+
+impl Drift {
+    /// One-sided spectral density of the unit-variance turn rate at ω (rad/s).
+    pub fn rate_density(alpha: f64, w: f64) -> f64 {
+        (-w * w / (4.0 * alpha)).exp() / (std::f64::consts::PI * alpha).sqrt()
+    }
+}
+
+/// (shape index, drift α index, drift ratio index) of a heading grid index.
+pub fn unindex(i: usize) -> (usize, usize, usize) {
+    let shape = i % GRID_LEN;
+    let rest = i / GRID_LEN;
+    (shape, rest % DRIFT_ALPHA_AXIS.2, rest / DRIFT_ALPHA_AXIS.2)
+}
+
+pub fn index(shape: usize, ka: usize, kr: usize) -> usize {
+    (kr * DRIFT_ALPHA_AXIS.2 + ka) * GRID_LEN + shape
+}
+
+/// The drift of heading grid index `i`.
+pub fn drift(i: usize) -> Drift {
+    let (_, ka, kr) = unindex(i);
+    Drift {
+        alpha: spectrum::axis(DRIFT_ALPHA_AXIS, ka),
+        ratio: spectrum::axis(DRIFT_RATIO_AXIS, kr),
+    }
+}
+
+/// Correlations of the increments of block means (d samples at dt) of ∫u for a
+/// unit-variance turn rate of each α on the axis: ∫ S_u(ω)/ω² |D(ω)|² 2(1 − cos ωT)
+/// cos(ωkT) dω, T = d·dt, by the midpoint rule on a fine uniform grid (the integrand is
+/// smooth and tends to S_u(0)·T² at ω = 0).
+fn drift_correlations(dt: f64, d: usize, blocks: usize) -> Vec<f64> {
+    let big_t = d as f64 * dt;
+    let mut out = vec![0.0; DRIFT_ALPHA_AXIS.2 * blocks];
+    for (ka, row) in out.chunks_mut(blocks).enumerate() {
+        let alpha = spectrum::axis(DRIFT_ALPHA_AXIS, ka);
+        let top = 10.0 * (2.0 * alpha).sqrt();
+        let steps = 20_000;
+        let dw = top / steps as f64;
+        for q in 0..steps {
+            let w = (q as f64 + 0.5) * dw;
+            let x = 0.5 * w * dt;
+            let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
+            let diff = 2.0 * (1.0 - (w * big_t).cos()) / (w * w);
+            let s = Drift::rate_density(alpha, w) * dir * dir * diff * dw;
+            let (c1, mut prev, mut cur) = ((w * big_t).cos(), (w * big_t).cos(), 1.0);
+            for r in row.iter_mut() {
+                *r += s * cur;
+                let next = 2.0 * c1 * cur - prev;
+                prev = cur;
+                cur = next;
+            }
+        }
+    }
+    out
+}
+
+/// A fixed-size memo of one fit's evaluations (open addressing on the grid index; no
+/// allocation per fit).
+struct Memo {
+    keys: Vec<u32>,
+    vals: Vec<(f64, f64, f64, f64)>,
+}
+
+impl Memo {
+    const SIZE: usize = 8192;
+    fn new() -> Self {
+        Memo {
+            keys: vec![u32::MAX; Self::SIZE],
+            vals: vec![(0.0, 0.0, 0.0, 0.0); Self::SIZE],
+        }
+    }
+    fn clear(&mut self) {
+        self.keys.fill(u32::MAX);
+    }
+    fn slot(&self, i: usize) -> (usize, bool) {
+        let mut h = (i.wrapping_mul(0x9E37_79B9)) % Self::SIZE;
+        for _ in 0..Self::SIZE {
+            match self.keys[h] {
+                k if k == i as u32 => return (h, true),
+                u32::MAX => return (h, false),
+                _ => h = (h + 1) % Self::SIZE,
+            }
+        }
+        (usize::MAX, false)
+    }
+}
+
+/// Maximum-likelihood fit of the heading family to the increments of `blocks` block
+/// means of `d` samples.
+pub struct IncrementFit {
+    d: usize,
+    blocks: usize,
+    /// The sea family's increment correlations (GRID_LEN × blocks) and level variances.
+    corr: Arc<[f64]>,
+    var: Arc<[f64]>,
+    drift: Vec<f64>,
+    // scratch
+    y: Vec<f64>,
+    gamma: Vec<f64>,
+    phi: Vec<f64>,
+    prev: Vec<f64>,
+    memo: Memo,
+}
+
+impl IncrementFit {
+    pub fn new(dt: f64, d: usize, blocks: usize) -> Self {
+        let (corr, var) = block_correlations(dt, d, blocks, true);
+        IncrementFit {
+            d,
+            blocks,
+            corr,
+            var,
+            drift: drift_correlations(dt, d, blocks),
+            y: vec![0.0; blocks - 1],
+            gamma: vec![0.0; blocks - 1],
+            phi: vec![0.0; blocks - 1],
+            prev: vec![0.0; blocks - 1],
+            memo: Memo::new(),
+        }
+    }
+
+    /// Samples one fit uses.
+    pub fn window(&self) -> usize {
+        self.blocks * self.d
+    }
+
+    /// Block length in samples.
+    pub fn block(&self) -> usize {
+        self.d
+    }
+
+    /// Fits the newest `window()` samples (`lag(k)` = the unwrapped heading k steps
+    /// back); the fit's `scale2` is σ_x², `mean` the mean increment of the block means
+    /// (the mean turn rate × d·dt) and `mean_var` its variance. None if flat.
+    pub fn fit(
+        &mut self,
+        lag: impl Fn(usize) -> f64,
+        noise_var: f64,
+        warm: Option<usize>,
+    ) -> Option<Fit> {
+        let (d, nb) = (self.d, self.blocks);
+        let block = |b: usize| {
+            let first = (nb - 1 - b) * d;
+            (first..first + d).map(&lag).sum::<f64>() / d as f64
+        };
+        let mut last = block(0);
+        for (b, y) in self.y.iter_mut().enumerate() {
+            let next = block(b + 1);
+            *y = next - last;
+            last = next;
+        }
+        let n = self.y.len() as f64;
+        let mean = self.y.iter().sum::<f64>() / n;
+        let var = self.y.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n;
+        let block_noise = noise_var.max(0.0) / d as f64;
+        if !(var.is_finite() && var > 1e-3 * block_noise && var > f64::MIN_POSITIVE) {
+            return None;
+        }
+        self.memo.clear();
+        let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
+        if let Some(i) = warm.filter(|i| *i < HEADING_LEN) {
+            best[0] = (self.evaluate(i, var, block_noise).0, i);
+        } else {
+            spectrum::for_each_coarse(|i| {
+                for kr in (1..DRIFT_RATIO_AXIS.2).step_by(4) {
+                    let j = index(i, 2, kr);
+                    let ll = self.profile(j, var, block_noise, false).0;
+                    if ll > best[3].0 {
+                        best[3] = (ll, j);
+                        best.sort_by(|a, b| b.0.total_cmp(&a.0));
+                    }
+                }
+            });
+        }
+        // Hill-climb along the axes: the shape's (in its sub-grid), then α_u and ρ.
+        let mut top = (f64::NEG_INFINITY, 0usize);
+        for &(ll0, start) in &best {
+            if !ll0.is_finite() {
+                continue;
+            }
+            let (mut here, mut ll) = (start, ll0);
+            loop {
+                let mut step = (ll, here);
+                let (shape, ka, kr) = unindex(here);
+                let mut consider = |j: usize, this: &mut Self| {
+                    let v = this.evaluate(j, var, block_noise).0;
+                    if v > step.0 {
+                        step = (v, j);
+                    }
+                };
+                spectrum::for_each_neighbour(shape, true, |s| consider(index(s, ka, kr), self));
+                if ka > 0 {
+                    consider(index(shape, ka - 1, kr), self);
+                }
+                if ka + 1 < DRIFT_ALPHA_AXIS.2 {
+                    consider(index(shape, ka + 1, kr), self);
+                }
+                if kr > 0 {
+                    consider(index(shape, ka, kr - 1), self);
+                }
+                if kr + 1 < DRIFT_RATIO_AXIS.2 {
+                    consider(index(shape, ka, kr + 1), self);
+                }
+                if step.1 == here {
+                    break;
+                }
+                (ll, here) = step;
+            }
+            if ll > top.0 {
+                top = (ll, here);
+            }
+        }
+        if !top.0.is_finite() {
+            return None;
+        }
+        let (loglik, scale2, mean, mean_var) = self.evaluate(top.1, var, block_noise);
+        let (shape, _, _) = unindex(top.1);
+        Some(Fit {
+            index: top.1,
+            shape: spectrum::grid_shape(shape),
+            drift: Some(drift(top.1)),
+            scale2,
+            mean,
+            mean_var,
+            loglik,
+        })
+    }
+
+    fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
+        let (slot, hit) = self.memo.slot(i);
+        if hit {
+            return self.memo.vals[slot];
+        }
+        let v = self.profile(i, var, block_noise, true);
+        if slot != usize::MAX {
+            self.memo.keys[slot] = i as u32;
+            self.memo.vals[slot] = v;
+        }
+        v
+    }
+
+    /// Profile log-likelihood of heading grid point `i` as in the level fit: at the
+    /// moment estimate of σ_x² and (with `update`) at its likelihood update.
+    fn profile(
+        &mut self,
+        i: usize,
+        var: f64,
+        block_noise: f64,
+        update: bool,
+    ) -> (f64, f64, f64, f64) {
+        let bad = (f64::NEG_INFINITY, 0.0, 0.0, 0.0);
+        let (shape, ka, _) = unindex(i);
+        let (nb, rho) = (self.blocks, drift(i).ratio);
+        let vx = self.var[shape];
+        if !(vx.is_finite() && vx > 0.0) {
+            return bad;
+        }
+        let r0 = self.corr[shape * nb] / vx + rho * self.drift[ka * nb];
+        if !(r0.is_finite() && r0 > 0.0) {
+            return bad;
+        }
+        let noise0 = 2.0 * block_noise;
+        let c0 = ((var - noise0) / r0).max(1e-6 * var / r0);
+        let (ll0, quad, mu0, mv0) = self.loglik(i, c0, block_noise);
+        if !update {
+            return (ll0, c0, mu0, mv0);
+        }
+        let c1 = c0 * quad / self.y.len() as f64;
+        let (ll1, _, mu1, mv1) = if c1.is_finite() && c1 > 0.0 {
+            self.loglik(i, c1, block_noise)
+        } else {
+            bad
+        };
+        if ll1 > ll0 {
+            (ll1, c1, mu1, mv1)
+        } else {
+            (ll0, c0, mu0, mv0)
+        }
+    }
+
+    /// γ(k) = c·(r_x(k)/Var x + ρ r_u(k)) plus the block noise's increments (an MA(1):
+    /// 2σ²/d at lag 0, −σ²/d at lag 1), then [`gls_loglik`].
+    fn loglik(&mut self, i: usize, c: f64, block_noise: f64) -> (f64, f64, f64, f64) {
+        let (shape, ka, _) = unindex(i);
+        let (nb, rho) = (self.blocks, drift(i).ratio);
+        let vx = self.var[shape];
+        let rx = &self.corr[shape * nb..(shape + 1) * nb];
+        let ru = &self.drift[ka * nb..(ka + 1) * nb];
+        for ((g, x), u) in self.gamma.iter_mut().zip(rx).zip(ru) {
+            *g = c * (x / vx + rho * u);
+        }
+        self.gamma[0] += 2.0 * block_noise;
+        if self.gamma.len() > 1 {
+            self.gamma[1] -= block_noise;
+        }
+        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.prev)
+    }
+}
