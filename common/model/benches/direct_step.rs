@@ -1,7 +1,9 @@
 //! Per-sample cost of the direct model (issue 5) for one channel: estimator update +
 //! forecast, for the pipeline's 10 horizons and for 3 horizons, against the paper model
-//! (ChannelModel, 3 horizons) in the same run. Prints ns per sample per channel and the
-//! ratios at the end. Target: ≤ 20 µs per sample per channel for all horizons.
+//! (ChannelModel, 3 horizons) in the same run, and a heading (the same sea on a 0.3 °/s
+//! drift, wrapped to 0–360°). Prints ns per sample per channel and the ratios at the
+//! end, each with and without the family bank. Target: ≤ 20 µs per sample per channel
+//! for all horizons.
 //!
 //!   CARGO_TARGET_DIR=/work/target-skill cargo bench -p swellcast-model --bench direct_step
 
@@ -27,14 +29,24 @@ fn roll() -> Vec<f64> {
         .collect()
 }
 
+/// The same sea as a heading: on a 0.3 °/s drift from 350°, wrapped.
+fn heading() -> Vec<f64> {
+    roll()
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (350.0 + 0.3 * k as f64 * DT + r).rem_euclid(360.0))
+        .collect()
+}
+
 fn direct(h: &[f64]) -> DirectChannel {
     direct_with(h, DirectSpec::default_for(DT, false, 1.0))
 }
 
 fn direct_with(h: &[f64], spec: DirectSpec) -> DirectChannel {
+    let z = if spec.circular { heading() } else { roll() };
     let mut m = DirectChannel::new(&spec, h).expect("default spec");
     // Past warm-up and settling so the model (not the hold) path is timed.
-    for &z in roll().iter().take(4000) {
+    for &z in z.iter().take(4000) {
         m.step(z);
     }
     m
@@ -72,21 +84,25 @@ fn bench(c: &mut Criterion) {
 fn ratio_report() {
     let z = roll();
     let n = 200_000usize;
-    let mut best = [f64::MAX; 4];
-    let no_family = DirectSpec {
+    let zh = heading();
+    let mut best = [f64::MAX; 6];
+    let off = |circular| DirectSpec {
         family_s: 0.0,
-        ..DirectSpec::default_for(DT, false, 1.0)
+        ..DirectSpec::default_for(DT, circular, 1.0)
     };
     for _ in 0..5 {
         for (slot, h, spec) in [
             (0, &H10[..], DirectSpec::default_for(DT, false, 1.0)),
             (1, &H3[..], DirectSpec::default_for(DT, false, 1.0)),
-            (3, &H10[..], no_family),
+            (3, &H10[..], off(false)),
+            (4, &H10[..], DirectSpec::default_for(DT, true, 1.0)),
+            (5, &H10[..], off(true)),
         ] {
             let mut m = direct_with(h, spec);
+            let input = if spec.circular { &zh } else { &z };
             let t = Instant::now();
             for k in 0..n {
-                black_box(m.step(black_box(z[k & (z.len() - 1)]))[0].angle);
+                black_box(m.step(black_box(input[k & (input.len() - 1)]))[0].angle);
             }
             best[slot] = best[slot].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
         }
@@ -101,7 +117,8 @@ fn ratio_report() {
         "\nratio report ({n} samples, best of 5): direct 10 horizons {:.0} ns/sample/channel, \
          direct 3 horizons {:.0} ns, paper 3 horizons {:.0} ns; direct10/paper {:.1}×, \
          direct3/paper {:.1}×; budget 20 000 ns → direct 10 horizons uses {:.0} %; \
-         without the family bank {:.0} ns (family bank costs {:.2}×)",
+         without the family bank {:.0} ns (family bank costs {:.2}×); heading 10 horizons \
+         {:.0} ns, without its family bank {:.0} ns ({:.2}×)",
         best[0],
         best[1],
         best[2],
@@ -109,7 +126,10 @@ fn ratio_report() {
         best[1] / best[2],
         100.0 * best[0] / 20_000.0,
         best[3],
-        best[0] / best[3]
+        best[0] / best[3],
+        best[4],
+        best[5],
+        best[4] / best[5]
     );
 }
 

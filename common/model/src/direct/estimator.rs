@@ -207,7 +207,7 @@ pub struct DirectEstimator {
     short_span: usize,
     beta_long: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     beta_short: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
-    /// The family bank ([`super::family`], level channels with `family_s` > 0): β of
+    /// The family bank ([`super::family`], when `family_s` > 0): β of
     /// the parametric sea fitted to the last `family_s` of clean record, over the first
     /// `n_family` regressors. It is weighed against the short bank first (`combine_family`,
     /// weight `family_weight`); that pair is then weighed against the long bank

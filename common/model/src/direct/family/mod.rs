@@ -14,7 +14,9 @@
 //! preset's pitch and 1.05/1.08× on its roll, docs/research/adaptation/basis.py), so the
 //! wire and the forecaster do not change. The estimator weighs it against the learnt
 //! banks by their out-of-sample errors, so a sea outside the family costs nothing but
-//! the fit.
+//! the fit. A heading's bank fits the increments of its record with the sea family plus
+//! a drifting turn rate ([`heading`]) and projects onto the heading's φ, which has no
+//! level.
 
 pub mod cells;
 pub mod heading;

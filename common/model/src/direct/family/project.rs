@@ -155,9 +155,8 @@ impl Projector {
 
     /// β_h over φ (h = 1..steps into `beta[h − 1]`) of the sea `scale² · shape` seen
     /// with white noise of variance `noise_var` around the mean `mean`, itself uncertain
-    /// by `mean_var`. False (β
-    /// untouched) if the normal equations are not positive definite or φ has no level
-    /// (a heading is not a stationary sea).
+    /// by `mean_var`. False (β untouched) if the normal equations are not positive
+    /// definite or φ has no level (a heading: [`Projector::project_heading`]).
     pub fn project(
         &mut self,
         shape: &Shape,
