@@ -86,6 +86,9 @@ fn ratio_report() {
     let n = 200_000usize;
     let zh = heading();
     let mut best = [f64::MAX; 6];
+    // Changes of sea state detected per run (each costs a search of the grid and
+    // refits every 10 s for 120 s): the input's two sines are outside the family.
+    let mut changes = [0u64; 6];
     let off = |circular| DirectSpec {
         family_s: 0.0,
         ..DirectSpec::default_for(DT, circular, 1.0)
@@ -105,6 +108,7 @@ fn ratio_report() {
                 black_box(m.step(black_box(input[k & (input.len() - 1)]))[0].angle);
             }
             best[slot] = best[slot].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
+            changes[slot] = m.estimator().counters().changes;
         }
         let mut p = ChannelModel::new(&ModelSpec::paper(DT, false), &H3).expect("paper spec");
         let t = Instant::now();
@@ -130,6 +134,15 @@ fn ratio_report() {
         best[4],
         best[5],
         best[4] / best[5]
+    );
+    println!(
+        "changes of sea state detected in {:.0} s: direct 10 horizons {}, without the family \
+         bank {}, heading {}, heading without its bank {}",
+        (n + 4000) as f64 * DT,
+        changes[0],
+        changes[3],
+        changes[4],
+        changes[5]
     );
 }
 
