@@ -11,7 +11,9 @@
 //! current one. The drift adds two axes to the grid: α_u and the ratio ρ = σ_u²/σ_x²
 //! (σ_x² the wave part's variance), both geometric.
 
-use super::likelihood::{block_correlations, gls_loglik, Fit};
+#[cfg(doc)]
+use super::likelihood::block_correlation_stages;
+use super::likelihood::{block_correlations, gls_loglik, Fit, Tables};
 use super::spectrum::{self, GRID_LEN};
 use std::sync::Arc;
 
@@ -68,7 +70,7 @@ fn drift_correlations(dt: f64, d: usize, blocks: usize) -> Vec<f64> {
     for (ka, row) in out.chunks_mut(blocks).enumerate() {
         let alpha = spectrum::axis(DRIFT_ALPHA_AXIS, ka);
         let top = 10.0 * (2.0 * alpha).sqrt();
-        let steps = 20_000;
+        let steps = 5_000;
         let dw = top / steps as f64;
         for q in 0..steps {
             let w = (q as f64 + 0.5) * dw;
@@ -138,7 +140,12 @@ pub struct IncrementFit {
 
 impl IncrementFit {
     pub fn new(dt: f64, d: usize, blocks: usize) -> Self {
-        let (corr, var) = block_correlations(dt, d, blocks, true);
+        Self::with_tables(dt, d, blocks, block_correlations(dt, d, blocks, true))
+    }
+
+    /// The same with the stage's tables ([`block_correlation_stages`], differenced).
+    pub(super) fn with_tables(dt: f64, d: usize, blocks: usize, tables: Tables) -> Self {
+        let (corr, var) = tables;
         IncrementFit {
             d,
             blocks,

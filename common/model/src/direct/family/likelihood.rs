@@ -13,95 +13,130 @@ use super::cells;
 use super::spectrum::{self, Shape, GRID_LEN};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// The grid's block-mean correlations r_d(k), k < blocks, at unit scale (GRID_LEN ×
-/// blocks) — with `differenced`, those of the increments of the block means (a heading's
-/// stationary part) — and each shape's variance ∫S (GRID_LEN), computed once per process
-/// for each (dt, d, blocks, differenced).
-pub(super) fn block_correlations(
+/// One stage's tables: the grid's block-mean correlations r_d(k), k < blocks, at unit
+/// scale (GRID_LEN × blocks) and each shape's variance ∫S (GRID_LEN).
+pub(super) type Tables = (Arc<[f64]>, Arc<[f64]>);
+
+/// The tables of block length `d` and `blocks` blocks — with `differenced`, of the
+/// increments of the block means (a heading's stationary part) — computed once per
+/// process ([`block_correlation_stages`]).
+pub(super) fn block_correlations(dt: f64, d: usize, blocks: usize, differenced: bool) -> Tables {
+    block_correlation_stages(dt, &[d], blocks, differenced).remove(0)
+}
+
+/// The tables of every block length in `ds`, computed once per process for each (dt, d,
+/// blocks, differenced) and together: each shape's cell powers ([`cells::integrate`],
+/// the costly part: two spectral densities per cell) serve every stage.
+pub(super) fn block_correlation_stages(
     dt: f64,
-    d: usize,
+    ds: &[usize],
     blocks: usize,
     differenced: bool,
-) -> (Arc<[f64]>, Arc<[f64]>) {
-    type Tables = (Arc<[f64]>, Arc<[f64]>);
+) -> Vec<Tables> {
     type Cache = Mutex<Vec<((u64, usize, usize, bool), Tables)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
-    let key = (dt.to_bits(), d, blocks, differenced);
+    let key = |d: usize| (dt.to_bits(), d, blocks, differenced);
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
-    if let Ok(c) = cache.lock() {
-        if let Some((_, v)) = c.iter().find(|(k, _)| *k == key) {
-            return v.clone();
+    let cached = |d: usize| -> Option<Tables> {
+        let c = cache.lock().ok()?;
+        c.iter().find(|(k, _)| *k == key(d)).map(|(_, v)| v.clone())
+    };
+    let missing: Vec<usize> = ds
+        .iter()
+        .copied()
+        .filter(|d| cached(*d).is_none())
+        .collect();
+    if !missing.is_empty() {
+        let edges = cells::edges();
+        let quads: Vec<Quadrature> = missing
+            .iter()
+            .map(|d| Quadrature::new(&edges, dt, *d, blocks, differenced))
+            .collect();
+        let mut out: Vec<Vec<f64>> = missing
+            .iter()
+            .map(|_| vec![0.0; GRID_LEN * blocks])
+            .collect();
+        let mut var = vec![0.0; GRID_LEN];
+        let mut power = vec![0.0; edges.len() - 1];
+        for (i, v) in var.iter_mut().enumerate() {
+            cells::integrate(&spectrum::grid_shape(i), &edges, &mut power);
+            *v = power.iter().sum();
+            for (q, o) in quads.iter().zip(out.iter_mut()) {
+                q.correlation(&power, &mut o[i * blocks..(i + 1) * blocks]);
+            }
+        }
+        let var: Arc<[f64]> = var.into();
+        if let Ok(mut c) = cache.lock() {
+            for (d, o) in missing.iter().zip(out) {
+                c.push((key(*d), (o.into(), var.clone())));
+            }
         }
     }
-    let mut quad = Quadrature::new(dt, d, differenced);
-    let mut out = vec![0.0; GRID_LEN * blocks];
-    let mut var = vec![0.0; GRID_LEN];
-    for (i, row) in out.chunks_mut(blocks).enumerate() {
-        var[i] = quad.correlation(&spectrum::grid_shape(i), row);
-    }
-    let v: Tables = (out.into(), var.into());
-    if let Ok(mut c) = cache.lock() {
-        c.push((key, v.clone()));
-    }
-    v
+    ds.iter()
+        .map(|d| {
+            cached(*d).unwrap_or_else(|| {
+                // The cache's lock was poisoned: compute this stage alone, uncached.
+                let edges = cells::edges();
+                let q = Quadrature::new(&edges, dt, *d, blocks, differenced);
+                let mut o = vec![0.0; GRID_LEN * blocks];
+                let mut var = vec![0.0; GRID_LEN];
+                let mut power = vec![0.0; edges.len() - 1];
+                for (i, v) in var.iter_mut().enumerate() {
+                    cells::integrate(&spectrum::grid_shape(i), &edges, &mut power);
+                    *v = power.iter().sum();
+                    q.correlation(&power, &mut o[i * blocks..(i + 1) * blocks]);
+                }
+                (o.into(), var.into())
+            })
+        })
+        .collect()
 }
 
 /// The block-mean correlation integral r_d(k) = ∫ S(ν) |D(ν)|² cos(ν k d dt) dν, D the
 /// block mean's transfer function, over log-spaced cells: S integrated over each cell
 /// (Simpson), |D|² and the cosine at its centre. Why cells and not a fine uniform grid:
-/// every estimator and predictor process computes the 4320 shapes' correlations at
-/// start-up, and on a uniform 0.002 rad/s grid that took seconds of CPU each (the
-/// pipeline's services missed their start gate); the cells' line spectrum keeps every
-/// Toeplitz matrix positive definite.
+/// every estimator and predictor process computes the grid's correlations at start-up,
+/// and on a uniform 0.002 rad/s grid that took seconds of CPU each (the pipeline's
+/// services missed their start gate); the cells' line spectrum keeps every Toeplitz
+/// matrix positive definite.
 struct Quadrature {
-    /// Cell edges ([`super::cells`]), and per cell |D(ν)|² and cos(ν·d·dt) at the centre.
-    edges: Vec<f64>,
-    weight: Vec<f64>,
-    step_cos: Vec<f64>,
-    /// Scratch: the shape's power in each cell.
-    power: Vec<f64>,
+    blocks: usize,
+    /// Per cell q and lag k: |D(ν_q)|² cos(ν_q k d dt) ([q · blocks + k]), so a shape's
+    /// row is a sum of scaled table rows (vectorisable; no recurrence per shape).
+    table: Vec<f64>,
 }
 
 impl Quadrature {
     /// `differenced`: of the increments of the block means, |1 − e^{−iνd·dt}|² more.
-    fn new(dt: f64, d: usize, differenced: bool) -> Self {
-        let edges = cells::edges();
+    fn new(edges: &[f64], dt: f64, d: usize, blocks: usize, differenced: bool) -> Self {
         let q = edges.len() - 1;
-        let (mut weight, mut step_cos) = (vec![0.0; q], vec![0.0; q]);
+        let mut table = vec![0.0; q * blocks];
         for (k, e) in edges.windows(2).enumerate() {
             let w = cells::centre(e);
             let x = 0.5 * w * dt;
             let dir = (d as f64 * x).sin() / (d as f64 * x.sin());
-            weight[k] = dir * dir;
+            let mut weight = dir * dir;
             if differenced {
-                weight[k] *= 2.0 * (1.0 - (w * d as f64 * dt).cos());
+                weight *= 2.0 * (1.0 - (w * d as f64 * dt).cos());
             }
-            step_cos[k] = (w * d as f64 * dt).cos();
+            for (j, t) in table[k * blocks..(k + 1) * blocks].iter_mut().enumerate() {
+                *t = weight * (w * (j * d) as f64 * dt).cos();
+            }
         }
-        Quadrature {
-            edges,
-            weight,
-            step_cos,
-            power: vec![0.0; q],
-        }
+        Quadrature { blocks, table }
     }
 
-    /// r_d(k) of `shape` at unit scale into `row` (k < row.len()); returns ∫S.
-    fn correlation(&mut self, shape: &Shape, row: &mut [f64]) -> f64 {
+    /// r_d(k) at unit scale of the shape whose cell powers are `power` into `row`.
+    fn correlation(&self, power: &[f64], row: &mut [f64]) {
         row.fill(0.0);
-        cells::integrate(shape, &self.edges, &mut self.power);
-        for ((p, wt), sc) in self.power.iter().zip(&self.weight).zip(&self.step_cos) {
-            let s = wt * p;
-            // cos(jx) by the recurrence cos((j+1)x) = 2 cos x cos jx − cos((j−1)x).
-            let (mut prev, mut cur, c2) = (*sc, 1.0, 2.0 * sc);
-            for r in row.iter_mut() {
-                *r += s * cur;
-                let next = c2 * cur - prev;
-                prev = cur;
-                cur = next;
+        for (p, t) in power.iter().zip(self.table.chunks_exact(self.blocks)) {
+            if *p == 0.0 {
+                continue;
+            }
+            for (r, c) in row.iter_mut().zip(t) {
+                *r += p * c;
             }
         }
-        self.power.iter().sum()
     }
 }
 
@@ -137,10 +172,15 @@ pub struct BlockFit {
 impl BlockFit {
     /// Fits records of `blocks` means of `d` samples at interval `dt`.
     pub fn new(dt: f64, d: usize, blocks: usize) -> Self {
+        Self::with_tables(d, blocks, block_correlations(dt, d, blocks, false))
+    }
+
+    /// The same with the stage's tables ([`block_correlation_stages`], not differenced).
+    pub(super) fn with_tables(d: usize, blocks: usize, tables: Tables) -> Self {
         BlockFit {
             d,
             blocks,
-            corr: block_correlations(dt, d, blocks, false).0,
+            corr: tables.0,
             y: vec![0.0; blocks],
             gamma: vec![0.0; blocks],
             phi: vec![0.0; blocks],

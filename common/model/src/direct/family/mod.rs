@@ -73,15 +73,23 @@ impl FamilyBank {
         if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d {
             return None;
         }
-        let ds = STAGES
+        let ds: Vec<usize> = STAGES
             .iter()
             .map(|k| d * k / STAGES[0])
-            .filter(|dk| blocks * dk < MAX_SPAN);
+            .filter(|dk| blocks * dk < MAX_SPAN)
+            .collect();
+        let tables = likelihood::block_correlation_stages(spec.dt, &ds, blocks, !layout.level);
+        let stages = ds.iter().zip(tables);
         let stages = if layout.level {
-            Stages::Level(ds.map(|dk| BlockFit::new(spec.dt, dk, blocks)).collect())
+            Stages::Level(
+                stages
+                    .map(|(dk, t)| BlockFit::with_tables(*dk, blocks, t))
+                    .collect(),
+            )
         } else {
             Stages::Heading(
-                ds.map(|dk| IncrementFit::new(spec.dt, dk, blocks))
+                stages
+                    .map(|(dk, t)| IncrementFit::with_tables(spec.dt, *dk, blocks, t))
                     .collect(),
             )
         };
