@@ -164,19 +164,20 @@ fn adaptation(seed: &str, channels: &str) -> Vec<(String, f64, f64, f64)> {
 }
 
 /// Adaptation, seed 1, where the model's own detector sees the change. Measured
-/// (0.5/1.0 s): pitch 1.06/1.13, roll 1.14/1.20, def_bow 1.03/1.05; without the family
-/// bank 1.30/1.57, 1.46/1.80 and 1.10/1.15, and def_bow without the bank's Gaussian
-/// members 1.14/1.20 — which these regression bounds reject. The limits may be wide
-/// right after a change (their 20 s memory still holds the first minute's errors), never
-/// narrow.
+/// (0.5/1.0 s): pitch 1.06/1.13, roll 1.14/1.20, yaw 1.16/1.23, def_bow 1.03/1.05;
+/// without the family bank 1.30/1.57, 1.46/1.80, 1.50/1.61 and 1.10/1.15, def_bow
+/// without the bank's Gaussian members 1.14/1.20, and yaw without the heading's bank
+/// 1.46/1.49 — which these regression bounds reject. The limits may be wide right after
+/// a change (their 20 s memory still holds the first minute's errors), never narrow.
 #[test]
 fn change_of_sea_state_is_followed_within_a_minute() {
-    let rows = adaptation("1", "pitch,roll,def_bow");
-    assert_eq!(rows.len(), 6);
+    let rows = adaptation("1", "pitch,roll,yaw,def_bow");
+    assert_eq!(rows.len(), 8);
     for (channel, h, a, c95) in rows {
         let bound = match channel.as_str() {
             "pitch" => 1.2,
             "roll" => 1.25,
+            "yaw" => 1.32,
             _ => 1.12,
         };
         assert!(
