@@ -148,7 +148,40 @@ fn ratio_report() {
 
 criterion_group!(benches, bench);
 
+/// Start-up: the first channel of each kind in a process computes the family bank's
+/// correlation tables (cached for the process); a pipeline's services all do this at
+/// once and must pass their start gate. Measured before anything else warms the cache.
+fn startup_report() {
+    let t = Instant::now();
+    let level = DirectChannel::new(&DirectSpec::default_for(DT, false, 1.0), &H10);
+    let first_level = t.elapsed().as_secs_f64() * 1e3;
+    let t = Instant::now();
+    let heading = DirectChannel::new(&DirectSpec::default_for(DT, true, 1.0), &H10);
+    let first_heading = t.elapsed().as_secs_f64() * 1e3;
+    let t = Instant::now();
+    let again = DirectChannel::new(&DirectSpec::default_for(DT, false, 1.0), &H10);
+    let second = t.elapsed().as_secs_f64() * 1e3;
+    let off = DirectSpec {
+        family_s: 0.0,
+        ..DirectSpec::default_for(DT, false, 1.0)
+    };
+    let t = Instant::now();
+    let without = DirectChannel::new(&off, &H10);
+    let no_bank = t.elapsed().as_secs_f64() * 1e3;
+    black_box((
+        level.is_ok(),
+        heading.is_ok(),
+        again.is_ok(),
+        without.is_ok(),
+    ));
+    println!(
+        "start-up: first level channel {first_level:.0} ms, first heading {first_heading:.0} ms, \
+         a second level channel {second:.1} ms, a channel without the family bank {no_bank:.1} ms"
+    );
+}
+
 fn main() {
+    startup_report();
     benches();
     Criterion::default().configure_from_args().final_summary();
     ratio_report();
