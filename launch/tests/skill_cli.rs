@@ -164,7 +164,7 @@ fn adaptation(seed: &str, channels: &str) -> Vec<(String, f64, f64, f64)> {
 }
 
 /// Adaptation, seed 1, where the model's own detector sees the change. Measured
-/// (0.5/1.0 s): pitch 1.06/1.13, roll 1.14/1.20, yaw 1.16/1.23, def_bow 1.03/1.05;
+/// (0.5/1.0 s): pitch 1.06/1.14, roll 1.14/1.19, yaw 1.16/1.24, def_bow 1.03/1.05;
 /// without the family bank 1.30/1.57, 1.46/1.80, 1.50/1.61 and 1.10/1.15, def_bow
 /// without the bank's Gaussian members 1.14/1.20, and yaw without the heading's bank
 /// 1.46/1.49 — which these regression bounds reject. The limits may be wide right after
@@ -190,7 +190,7 @@ fn change_of_sea_state_is_followed_within_a_minute() {
 
 /// Adaptation, seed 5: the model's 3 s/20 s detector misses the change on pitch and the
 /// family bank's own detector (its errors against its fit's expected error) finds it.
-/// Measured 1.11/1.22 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
+/// Measured 1.11/1.21 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
 /// rejects.
 #[test]
 fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {

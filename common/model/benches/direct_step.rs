@@ -89,6 +89,7 @@ fn ratio_report() {
     // Changes of sea state detected per run (each costs a search of the grid and
     // refits every 10 s for 120 s): the input's two sines are outside the family.
     let mut changes = [0u64; 6];
+    let mut fits = [0u64; 6];
     let off = |circular| DirectSpec {
         family_s: 0.0,
         ..DirectSpec::default_for(DT, circular, 1.0)
@@ -108,7 +109,9 @@ fn ratio_report() {
                 black_box(m.step(black_box(input[k & (input.len() - 1)]))[0].angle);
             }
             best[slot] = best[slot].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
-            changes[slot] = m.estimator().counters().changes;
+            let c = m.estimator().counters();
+            changes[slot] = c.changes;
+            fits[slot] = c.family_fits;
         }
         let mut p = ChannelModel::new(&ModelSpec::paper(DT, false), &H3).expect("paper spec");
         let t = Instant::now();
@@ -137,12 +140,15 @@ fn ratio_report() {
     );
     println!(
         "changes of sea state detected in {:.0} s: direct 10 horizons {}, without the family \
-         bank {}, heading {}, heading without its bank {}",
+         bank {}, heading {}, heading without its bank {}; family bank fits: direct {}, \
+         heading {}",
         (n + 4000) as f64 * DT,
         changes[0],
         changes[3],
         changes[4],
-        changes[5]
+        changes[5],
+        fits[0],
+        fits[4]
     );
 }
 

@@ -149,6 +149,8 @@ pub struct DirectCounters {
     pub fallbacks: u64,
     /// Changes of sea state detected (each starts a spell of fast forgetting).
     pub changes: u64,
+    /// Fits of the family bank (each a search of its grid or a climb, milliseconds).
+    pub family_fits: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -226,6 +228,8 @@ pub struct DirectEstimator {
     /// (FAMILY_WATCH_S), and whether they have been consistent with the fit.
     family_ratio: Ewma,
     family_consistent: bool,
+    /// Multiplier of the adapting refit interval: doubled after each rejected fit.
+    family_backoff: f64,
     combine: [Combination; MAX_STEPS],
     /// The long bank's weight in the published β, per horizon.
     weight: [f64; MAX_STEPS],
@@ -348,6 +352,7 @@ impl DirectEstimator {
             next_fit: first_fit,
             family_ratio: Ewma::new((spec.dt / FAMILY_WATCH_S).min(1.0)),
             family_consistent: false,
+            family_backoff: 1.0,
             combine: [combine; MAX_STEPS],
             weight: [1.0; MAX_STEPS],
             phi: Box::new([[0.0; MAX_REGRESSORS]; RING]),
@@ -652,6 +657,7 @@ impl DirectEstimator {
             .take(self.steps)
             .all(|u| *u < FAMILY_REJECTED);
         let clean = (done - self.clean_from) as usize;
+        self.counters.family_fits += 1;
         if bank.refit(&self.regs, clean, noise, &mut self.beta_family) {
             if !self.family_ready || rejected {
                 for c in self.combine_family.iter_mut() {
@@ -670,9 +676,18 @@ impl DirectEstimator {
                 );
             }
         }
+        // A refit that follows a rejected fit waits twice as long as the last (up to the
+        // steady interval): a sea outside the family would otherwise cost a fit every
+        // 10 s for nothing.
+        let was_rejected = self.family_ready && rejected;
+        self.family_backoff = if was_rejected {
+            (self.family_backoff * 2.0).min(FAMILY_STEADY_REFIT_S / FAMILY_REFIT_S)
+        } else {
+            1.0
+        };
         let adapting = done - self.clean_from < (FAMILY_ADAPT_S / self.spec.dt) as u64;
         let every = if adapting {
-            FAMILY_REFIT_S
+            (FAMILY_REFIT_S * self.family_backoff).min(FAMILY_STEADY_REFIT_S)
         } else {
             FAMILY_STEADY_REFIT_S
         };
@@ -687,6 +702,7 @@ impl DirectEstimator {
         }
         self.clean_from = t;
         self.family_ready = false;
+        self.family_backoff = 1.0;
         self.family_ratio = Ewma::new(self.family_ratio.alpha);
         self.family_consistent = false;
         self.family_weight = [0.0; MAX_STEPS];
