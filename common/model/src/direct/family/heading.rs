@@ -13,7 +13,7 @@
 
 #[cfg(doc)]
 use super::likelihood::block_correlation_stages;
-use super::likelihood::{block_correlations, gls_loglik, Fit, Tables};
+use super::likelihood::{block_correlations, climb, gls_loglik, keep, Fit, Tables};
 use super::spectrum::{self, GRID_LEN};
 use std::sync::Arc;
 
@@ -57,6 +57,25 @@ pub fn drift(i: usize) -> Drift {
     Drift {
         alpha: spectrum::axis(DRIFT_ALPHA_AXIS, ka),
         ratio: spectrum::axis(DRIFT_RATIO_AXIS, kr),
+    }
+}
+
+/// Calls `f` with the neighbours of heading grid index `i` along the axes: the shape's
+/// (in its sub-grid), then α_u's and ρ's.
+fn neighbours(i: usize, f: &mut dyn FnMut(usize)) {
+    let (shape, ka, kr) = unindex(i);
+    spectrum::for_each_neighbour(shape, true, |s| f(index(s, ka, kr)));
+    if ka > 0 {
+        f(index(shape, ka - 1, kr));
+    }
+    if ka + 1 < DRIFT_ALPHA_AXIS.2 {
+        f(index(shape, ka + 1, kr));
+    }
+    if kr > 0 {
+        f(index(shape, ka, kr - 1));
+    }
+    if kr + 1 < DRIFT_RATIO_AXIS.2 {
+        f(index(shape, ka, kr + 1));
     }
 }
 
@@ -205,52 +224,16 @@ impl IncrementFit {
             spectrum::for_each_coarse(|i| {
                 for kr in (1..DRIFT_RATIO_AXIS.2).step_by(4) {
                     let j = index(i, 2, kr);
-                    let ll = self.profile(j, var, block_noise, false).0;
-                    if ll > best[3].0 {
-                        best[3] = (ll, j);
-                        best.sort_by(|a, b| b.0.total_cmp(&a.0));
-                    }
+                    keep(&mut best, self.profile(j, var, block_noise, false).0, j);
                 }
             });
         }
-        // Hill-climb along the axes: the shape's (in its sub-grid), then α_u and ρ.
-        let mut top = (f64::NEG_INFINITY, 0usize);
-        for &(ll0, start) in &best {
-            if !ll0.is_finite() {
-                continue;
-            }
-            let (mut here, mut ll) = (start, ll0);
-            loop {
-                let mut step = (ll, here);
-                let (shape, ka, kr) = unindex(here);
-                let mut consider = |j: usize, this: &mut Self| {
-                    let v = this.evaluate(j, var, block_noise).0;
-                    if v > step.0 {
-                        step = (v, j);
-                    }
-                };
-                spectrum::for_each_neighbour(shape, true, |s| consider(index(s, ka, kr), self));
-                if ka > 0 {
-                    consider(index(shape, ka - 1, kr), self);
-                }
-                if ka + 1 < DRIFT_ALPHA_AXIS.2 {
-                    consider(index(shape, ka + 1, kr), self);
-                }
-                if kr > 0 {
-                    consider(index(shape, ka, kr - 1), self);
-                }
-                if kr + 1 < DRIFT_RATIO_AXIS.2 {
-                    consider(index(shape, ka, kr + 1), self);
-                }
-                if step.1 == here {
-                    break;
-                }
-                (ll, here) = step;
-            }
-            if ll > top.0 {
-                top = (ll, here);
-            }
-        }
+        let top = climb(
+            self,
+            &best,
+            |fit, j| fit.evaluate(j, var, block_noise).0,
+            neighbours,
+        );
         if !top.0.is_finite() {
             return None;
         }

@@ -222,39 +222,17 @@ impl BlockFit {
         if let Some(i) = warm.filter(|i| *i < GRID_LEN) {
             best[0] = (self.evaluate(i, var, block_noise).0, i);
         } else {
-            spectrum::for_each_coarse(|i| {
-                let ll = self.rank(i, var, block_noise);
-                if ll > best[3].0 {
-                    best[3] = (ll, i);
-                    best.sort_by(|a, b| b.0.total_cmp(&a.0));
-                }
-            });
+            spectrum::for_each_coarse(|i| keep(&mut best, self.rank(i, var, block_noise), i));
         }
         // Hill-climb at full resolution from the four best coarse points; a warm fit
         // moves along the axes only (6 neighbours, not 26).
-        let mut top = (f64::NEG_INFINITY, 0usize);
-        for &(ll0, start) in &best {
-            if !ll0.is_finite() {
-                continue;
-            }
-            let (mut here, mut ll) = (start, ll0);
-            loop {
-                let mut step = (ll, here);
-                spectrum::for_each_neighbour(here, warm.is_some(), |i| {
-                    let v = self.evaluate(i, var, block_noise).0;
-                    if v > step.0 {
-                        step = (v, i);
-                    }
-                });
-                if step.1 == here {
-                    break;
-                }
-                (ll, here) = step;
-            }
-            if ll > top.0 {
-                top = (ll, here);
-            }
-        }
+        let axes_only = warm.is_some();
+        let top = climb(
+            self,
+            &best,
+            |fit, i| fit.evaluate(i, var, block_noise).0,
+            |i, f| spectrum::for_each_neighbour(i, axes_only, f),
+        );
         if !top.0.is_finite() {
             return None;
         }
@@ -383,4 +361,48 @@ pub(super) fn gls_loglik(
         return bad;
     }
     (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
+}
+
+/// Keeps (ll, i) in `best` (the four best so far, best first) if it beats the worst.
+pub(super) fn keep(best: &mut [(f64, usize); 4], ll: f64, i: usize) {
+    if ll > best[3].0 {
+        best[3] = (ll, i);
+        best.sort_by(|a, b| b.0.total_cmp(&a.0));
+    }
+}
+
+/// Hill-climbs from each finite start in `best` to a local maximum of `eval` over the
+/// grid points `neighbours` offers (it calls its argument with each), and returns the
+/// best point reached ((−∞, 0) if no start is finite). Shared by the level and the
+/// heading fit, which differ in their grid's neighbours and their evaluation.
+pub(super) fn climb<S>(
+    this: &mut S,
+    best: &[(f64, usize); 4],
+    mut eval: impl FnMut(&mut S, usize) -> f64,
+    neighbours: impl Fn(usize, &mut dyn FnMut(usize)),
+) -> (f64, usize) {
+    let mut top = (f64::NEG_INFINITY, 0usize);
+    for &(ll0, start) in best {
+        if !ll0.is_finite() {
+            continue;
+        }
+        let (mut here, mut ll) = (start, ll0);
+        loop {
+            let mut step = (ll, here);
+            neighbours(here, &mut |j| {
+                let v = eval(this, j);
+                if v > step.0 {
+                    step = (v, j);
+                }
+            });
+            if step.1 == here {
+                break;
+            }
+            (ll, here) = step;
+        }
+        if ll > top.0 {
+            top = (ll, here);
+        }
+    }
+    top
 }

@@ -199,35 +199,14 @@ impl Projector {
                 self.active.push(k);
             }
         }
-        for i in 0..m {
-            for j in 0..=i {
-                let (ri, ii, rj, ij) = (
-                    &self.re[i * q..(i + 1) * q],
-                    &self.im[i * q..(i + 1) * q],
-                    &self.re[j * q..(j + 1) * q],
-                    &self.im[j * q..(j + 1) * q],
-                );
-                let mut s = 0.0;
-                for &k in &self.active {
-                    s += self.density[k] * (ri[k] * rj[k] + ii[k] * ij[k]);
-                }
-                let g = s + noise_var * self.noise_gram[i * m + j];
-                self.gram[i * m + j] = g;
-                self.gram[j * m + i] = g;
-            }
-        }
+        self.spectral_gram(noise_var);
         // The mean's error is an offset common to the level (regressor 1, the only one
         // with a DC gain) and to every target. Why it must be in the normal equations:
         // the family has no power at 0 Hz, so the known-mean predictor's DC gain is free
         // and runs to −60 (roll 1 s); a GLS mean 5·10⁻⁴° off then costs 0.03°, and the
         // predictor measured 1.19× the limit instead of 1.09× in the adaptation harness.
         self.gram[0] += mean_var.max(0.0);
-        // A little ridge: the dense differences are nearly collinear on a smooth sea.
-        let ridge = 1e-12 * (0..m).map(|i| self.gram[i * m + i]).sum::<f64>() / m as f64;
-        for i in 0..m {
-            self.gram[i * m + i] += ridge;
-        }
-        if !cholesky(&self.gram, &mut self.chol, m) {
+        if !self.factor() {
             return false;
         }
         for (h, b) in beta.iter_mut().enumerate().take(self.steps) {
@@ -259,6 +238,40 @@ impl Projector {
             b[1] -= 1.0;
         }
         true
+    }
+
+    /// The Gram of regressors 1..n over the active cells' power (`density`) plus the
+    /// white noise's exact term, into `gram` (symmetric, (n − 1)²).
+    fn spectral_gram(&mut self, noise_var: f64) {
+        let (q, m) = (self.nu.len(), self.n - 1);
+        for i in 0..m {
+            for j in 0..=i {
+                let (ri, ii, rj, ij) = (
+                    &self.re[i * q..(i + 1) * q],
+                    &self.im[i * q..(i + 1) * q],
+                    &self.re[j * q..(j + 1) * q],
+                    &self.im[j * q..(j + 1) * q],
+                );
+                let mut s = 0.0;
+                for &k in &self.active {
+                    s += self.density[k] * (ri[k] * rj[k] + ii[k] * ij[k]);
+                }
+                let g = s + noise_var * self.noise_gram[i * m + j];
+                self.gram[i * m + j] = g;
+                self.gram[j * m + i] = g;
+            }
+        }
+    }
+
+    /// Adds a little ridge to `gram` (the dense differences are nearly collinear on a
+    /// smooth sea) and factors it into `chol`; false if not positive definite.
+    fn factor(&mut self) -> bool {
+        let m = self.n - 1;
+        let ridge = 1e-12 * (0..m).map(|i| self.gram[i * m + i]).sum::<f64>() / m as f64;
+        for i in 0..m {
+            self.gram[i * m + i] += ridge;
+        }
+        cholesky(&self.gram, &mut self.chol, m)
     }
 
     /// β_h of a heading (φ without a level; every regressor a difference, Σ_k f_i[k] =
@@ -320,30 +333,15 @@ impl Projector {
         }
         let noise_var = noise_var.max(1e-9 * scale2);
         let rate_var = rate_var.max(0.0);
+        self.spectral_gram(noise_var);
         for i in 0..m {
             for j in 0..=i {
-                let (ri, ii, rj, ij) = (
-                    &self.re[i * q..(i + 1) * q],
-                    &self.im[i * q..(i + 1) * q],
-                    &self.re[j * q..(j + 1) * q],
-                    &self.im[j * q..(j + 1) * q],
-                );
-                let mut s = 0.0;
-                for &k in &self.active {
-                    s += self.density[k] * (ri[k] * rj[k] + ii[k] * ij[k]);
-                }
-                let g = s
-                    + noise_var * self.noise_gram[i * m + j]
-                    + rate_var * self.ramp[i] * self.ramp[j];
+                let g = self.gram[i * m + j] + rate_var * self.ramp[i] * self.ramp[j];
                 self.gram[i * m + j] = g;
                 self.gram[j * m + i] = g;
             }
         }
-        let ridge = 1e-12 * (0..m).map(|i| self.gram[i * m + i]).sum::<f64>() / m as f64;
-        for i in 0..m {
-            self.gram[i * m + i] += ridge;
-        }
-        if !cholesky(&self.gram, &mut self.chol, m) {
+        if !self.factor() {
             return false;
         }
         for (h, b) in beta.iter_mut().enumerate().take(self.steps) {

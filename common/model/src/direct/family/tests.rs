@@ -222,32 +222,67 @@ fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
         .iter()
         .map(|h| rms(&exact, &x, &y, *h, 10_000..30_000))
         .collect();
-    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     // Measured pooled: 1.06/1.06 from 50 s, 1.02/1.02 from 100 s.
     for (clean, bound) in [(bank.window(), 1.10), (2 * bank.window(), 1.05)] {
-        let mut ratio2 = [0.0; 2];
-        let windows = 4;
-        for wi in 0..windows {
-            let end = 2_000 + wi * 2_000;
-            let mut regs = Regressors::new(*bank.projector.layout());
-            for &v in &y[..end] {
-                regs.push(v);
-            }
-            assert!(
-                bank.refit(&regs, clean, noise_var, &mut beta),
-                "window {wi}"
-            );
-            let fit = bank.last().expect("a fit");
+        let fits = Fits {
+            spec: &spec(),
+            x: &x,
+            y: &y,
+            noise_var,
+            range: 10_000..30_000,
+            reference: &reference,
+        };
+        fits.assert_pooled(&mut bank, clean, bound, |fit, wi| {
             assert!(
                 matches!(fit.shape, Shape::Gaussian { .. }),
                 "record {clean}, window {wi}: {:?}",
                 fit.shape
             );
+        });
+    }
+}
+
+/// Four fits of `clean` samples' record (windows ending 100, 200, 300, 400 s into `y`),
+/// each fit's β scored on `range` against the truth `x` relative to `reference` (per
+/// horizon 10 and 20): the pooled ratios must stay below a bound.
+struct Fits<'a> {
+    spec: &'a DirectSpec,
+    x: &'a [f64],
+    y: &'a [f64],
+    noise_var: f64,
+    range: std::ops::Range<usize>,
+    reference: &'a [f64],
+}
+
+impl Fits<'_> {
+    fn assert_pooled(
+        &self,
+        bank: &mut FamilyBank,
+        clean: usize,
+        bound: f64,
+        check: impl Fn(&likelihood::Fit, usize),
+    ) {
+        let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+        let mut ratio2 = [0.0; 2];
+        let windows = 4;
+        for wi in 0..windows {
+            let end = 2_000 + wi * 2_000;
+            let mut regs = Regressors::new(*bank.projector.layout());
+            for &v in &self.y[..end] {
+                regs.push(v);
+            }
+            assert!(
+                bank.refit(&regs, clean, self.noise_var, &mut beta),
+                "window {wi}"
+            );
+            let fit = bank.last().expect("a fit");
+            check(&fit, wi);
             for (k, h) in [10, 20].iter().enumerate() {
-                let r = rms(&beta, &x, &y, *h, 10_000..30_000) / reference[k];
+                let r = rms_with(self.spec, &beta, self.x, self.y, *h, self.range.clone())
+                    / self.reference[k];
                 eprintln!(
-                    "record {clean}, window {wi}: {:?} h = {h}: {r:.3}",
-                    fit.shape
+                    "record {clean}, window {wi}: {:?} {:?} h = {h}: {r:.3}",
+                    fit.shape, fit.drift
                 );
                 ratio2[k] += r * r / windows as f64;
             }
@@ -373,36 +408,15 @@ fn a_heading_fit_predicts_near_the_true_members_projection() {
             reference[k] / limit
         );
     }
-    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     for (clean, bound) in [(bank.window(), 1.12), (2 * bank.window(), 1.08)] {
-        let mut ratio2 = [0.0; 2];
-        let windows = 4;
-        for wi in 0..windows {
-            let end = 2_000 + wi * 2_000;
-            let mut regs = Regressors::new(*bank.projector.layout());
-            for &v in &y[..end] {
-                regs.push(v);
-            }
-            assert!(
-                bank.refit(&regs, clean, YAW_NOISE_VAR, &mut beta),
-                "window {wi}"
-            );
-            let fit = bank.last().expect("a fit");
-            for (k, h) in [10, 20].iter().enumerate() {
-                let r = rms_with(&spec, &beta, &x, &y, *h, range.clone()) / reference[k];
-                eprintln!(
-                    "record {clean}, window {wi}: {:?} {:?} h = {h}: {r:.3}",
-                    fit.shape, fit.drift
-                );
-                ratio2[k] += r * r / windows as f64;
-            }
-        }
-        for (k, r2) in ratio2.iter().enumerate() {
-            assert!(
-                r2.sqrt() < bound,
-                "record {clean}, horizon {k}: {}",
-                r2.sqrt()
-            );
-        }
+        let fits = Fits {
+            spec: &spec,
+            x: &x,
+            y: &y,
+            noise_var: YAW_NOISE_VAR,
+            range: range.clone(),
+            reference: &reference,
+        };
+        fits.assert_pooled(&mut bank, clean, bound, |_, _| {});
     }
 }
