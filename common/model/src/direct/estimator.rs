@@ -128,6 +128,17 @@ impl Combination {
         self.s22.push(e_short * e_short);
         self.s12.push(e_long * e_short);
     }
+    /// Weight of the first bank once its errors carry `evidence` (the weight of its
+    /// moments' average), else 0; also 0 when its moments are not finite (a wild fit).
+    /// For a candidate bank that must earn its place: the family bank, the frozen one.
+    fn weight_after(&self, evidence: f64) -> f64 {
+        if self.s11.weight >= evidence && self.s11.mean.is_finite() && self.s12.mean.is_finite() {
+            self.weight()
+        } else {
+            0.0
+        }
+    }
+
     /// Weight of the long bank (1 before any data).
     fn weight(&self) -> f64 {
         let (a, b, c) = (self.s11.mean, self.s22.mean, self.s12.mean);
@@ -594,26 +605,14 @@ impl DirectEstimator {
         let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
         for h in 0..self.steps {
             let w = if frozen {
-                let c = &self.combine_frozen[h];
-                if c.s11.weight >= evidence && c.s11.mean.is_finite() && c.s12.mean.is_finite() {
-                    c.weight()
-                } else {
-                    0.0
-                }
+                self.combine_frozen[h].weight_after(evidence)
             } else if short_only {
                 0.0
             } else {
                 self.combine[h].weight()
             };
-            let c = &self.combine_family[h];
-            let u = if self.family_ready && c.s11.weight >= evidence {
-                // Non-finite moments (a wild fit) give the bank no weight.
-                let u = c.weight();
-                if c.s11.mean.is_finite() && c.s12.mean.is_finite() {
-                    u
-                } else {
-                    0.0
-                }
+            let u = if self.family_ready {
+                self.combine_family[h].weight_after(evidence)
             } else {
                 0.0
             };
