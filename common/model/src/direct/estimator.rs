@@ -599,7 +599,8 @@ impl DirectEstimator {
     /// β_h = w_h β_long,h + (1 − w_h)(u_h β_family,h + (1 − u_h) β_short,h) (a bank's
     /// missing regressors have coefficient 0; u_h = 0 until the family bank has a fit).
     fn publish_beta(&mut self) {
-        let (n, ns, nf) = (self.n, self.n_short, self.n_family);
+        let n = self.n;
+        let (ns, nf) = (self.n_short.min(n), self.n_family.min(n));
         let short_only = self.quarantine_left > 0 || self.relearn_left > 0;
         let frozen = self.frozen_left > 0;
         let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
@@ -628,10 +629,17 @@ impl DirectEstimator {
                 &self.beta_short[h],
                 &self.beta_family[h],
             );
-            for j in 0..n {
-                let s = if j < ns { sh[j] } else { 0.0 };
-                let f = if j < nf { fa[j] } else { 0.0 };
-                b[j] = w * l[j] + (1.0 - w) * (u * f + (1.0 - u) * s);
+            // Three straight passes (the banks' prefixes), not one loop with a branch
+            // per regressor: this runs steps × n times a sample and must vectorise.
+            let (cs, cf) = ((1.0 - w) * (1.0 - u), (1.0 - w) * u);
+            for (b, l) in b[..n].iter_mut().zip(&l[..n]) {
+                *b = w * l;
+            }
+            for (b, s) in b[..ns].iter_mut().zip(&sh[..ns]) {
+                *b += cs * s;
+            }
+            for (b, f) in b[..nf].iter_mut().zip(&fa[..nf]) {
+                *b += cf * f;
             }
         }
     }
