@@ -124,6 +124,29 @@ fn heading_near_its_increment_limit_and_calibrated() {
     }
 }
 
+/// The sea's own Wiener predictor (`--model oracle`) scores its limit: the simulator's
+/// samples, the limits (stationary, Gaussian and heading channels) and the harness's
+/// scoring agree with one another — a check of the yardstick every other test uses.
+/// Measured (seed 3, 300 s scored): angle/limit 0.944–0.989, rate 0.915–0.986,
+/// acceleration 0.898–0.990, cov95 0.954–0.963, cov50 0.491–0.525; the bounds allow the
+/// sampling error of a 300 s window and reject a wrong mean, weight or limit.
+#[test]
+fn the_seas_own_predictor_scores_its_limit() {
+    let v = steady("moderate", "3", "0.5,1.0", "pitch,yaw,def_bow", "oracle");
+    let oracle = rows(&v, "oracle");
+    assert_eq!(oracle.len(), 6);
+    for r in oracle {
+        let what = format!("{} at {} s", r["channel"], r["horizon_s"]);
+        for i in 0..3 {
+            let q = num(r, "ratio", Some(i));
+            assert!((0.85..=1.15).contains(&q), "{what}: ratio[{i}] {q}");
+        }
+        let (c95, c50) = (num(r, "cover95", None), num(r, "cover50", None));
+        assert!((0.93..=0.97).contains(&c95), "{what}: cov95 {c95}");
+        assert!((0.46..=0.54).contains(&c50), "{what}: cov50 {c50}");
+    }
+}
+
 /// `swellcast skill` of a moderate → rough change (Hs 2.5 → 5 m, Tp 8 → 11 s) at 250 s,
 /// scored on the 60–120 s after it (the "within 1.2× in ≤ 60 s"): the direct
 /// rows of `channels` as (channel, horizon, angle/limit, cov95).
@@ -206,7 +229,7 @@ fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {
 fn bad_arguments_are_input_errors() {
     for args in [
         &["skill", "--sea", "nonsense-sea"][..],
-        &["skill", "--sea", "calm", "--model", "oracle"][..],
+        &["skill", "--sea", "calm", "--model", "kalman"][..],
         &["skill", "--sea", "calm", "--horizon", "0.5,x"][..],
         &["skill", "--sea", "calm", "--channel", "mast"][..],
         &["skill", "--sea", "calm", "--duration=-1"][..],

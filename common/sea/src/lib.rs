@@ -25,6 +25,7 @@ pub mod limit;
 pub mod limit_increments;
 mod matrix;
 pub mod portable;
+pub mod predictor;
 mod table_csv;
 mod var;
 
@@ -39,3 +40,4 @@ pub use generator::{wrap360, BuildReport, SeaGenerator, SeaSample, Truth};
 pub use latent::LatentReport;
 pub use limit::{prediction_limit, prediction_limit_with_past, WienerLimit};
 pub use limit_increments::{heading_prediction_limit, heading_prediction_limit_with_past};
+pub use predictor::WienerPredictor;

@@ -58,6 +58,18 @@ pub fn prediction_limit_with_past(
     horizon_s: f64,
     past: Option<usize>,
 ) -> Result<WienerLimit, SeaError> {
+    level_limit_and_forms(cfg, channel, horizon_s, past, usize::MAX).map(|(limit, _)| limit)
+}
+
+/// [`prediction_limit_with_past`] with at most `cap` past samples, and its quadratic
+/// forms (the optimal weights).
+pub(crate) fn level_limit_and_forms(
+    cfg: &SeaConfig,
+    channel: usize,
+    horizon_s: f64,
+    past: Option<usize>,
+    cap: usize,
+) -> Result<(WienerLimit, Forms), SeaError> {
     check_channel(cfg, channel)?;
     check_horizon(horizon_s)?;
     let dt = cfg.dt;
@@ -70,6 +82,7 @@ pub fn prediction_limit_with_past(
         .unwrap_or(1);
     let n = past
         .unwrap_or((2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING))
+        .min(cap)
         .max(1);
     let mut at_lags = vec![[0.0; DERIVATIVES]; n];
     let mut at_horizon = vec![[0.0; DERIVATIVES]; n];
@@ -110,13 +123,12 @@ pub fn prediction_limit_with_past(
         targets,
         smooth,
     };
-    let (limit, _) = problem.limit(horizon_s, var0, || {
+    problem.limit(horizon_s, var0, || {
         (
             format!("channel[{channel}].correlation"),
             "the Toeplitz matrix of the samples stays singular",
         )
-    })?;
-    Ok(limit)
+    })
 }
 
 /// A finite-past Wiener problem: Γ = toeplitz(γ) + white·I, the right-hand sides c_m of
@@ -191,7 +203,6 @@ impl ToeplitzProblem<'_> {
 pub(crate) struct Forms {
     pub full: [f64; 3],
     pub half_angle: f64,
-    #[cfg_attr(not(test), allow(dead_code))]
     pub weights: [Vec<f64>; 3],
 }
 

@@ -27,8 +27,8 @@ use crate::config::SeaConfig;
 use crate::correlation::{Correlation, DERIVATIVES};
 use crate::error::SeaError;
 use crate::limit::{
-    check_channel, check_horizon, check_whole_samples, ChannelParts, ToeplitzProblem, WienerLimit,
-    MIN_PAST,
+    check_channel, check_horizon, check_whole_samples, ChannelParts, Forms, ToeplitzProblem,
+    WienerLimit, MIN_PAST,
 };
 
 /// See the module documentation. `channel` must be a heading (`[channel.heading]`). The
@@ -49,14 +49,25 @@ pub fn heading_prediction_limit_with_past(
     horizon_s: f64,
     past: Option<usize>,
 ) -> Result<WienerLimit, SeaError> {
-    let problem = IncrementProblem::build(cfg, channel, horizon_s, past)?;
-    let (limit, _) = problem.toeplitz().limit(horizon_s, problem.gamma[0], || {
+    heading_limit_and_forms(cfg, channel, horizon_s, past, usize::MAX).map(|(limit, _)| limit)
+}
+
+/// [`heading_prediction_limit_with_past`] with at most `cap` past increments, and its
+/// quadratic forms (the optimal weights on the increments).
+pub(crate) fn heading_limit_and_forms(
+    cfg: &SeaConfig,
+    channel: usize,
+    horizon_s: f64,
+    past: Option<usize>,
+    cap: usize,
+) -> Result<(WienerLimit, Forms), SeaError> {
+    let problem = IncrementProblem::build(cfg, channel, horizon_s, past, cap)?;
+    problem.toeplitz().limit(horizon_s, problem.gamma[0], || {
         (
             format!("channel[{channel}].heading"),
             "the Toeplitz matrix of the increments stays singular",
         )
-    })?;
-    Ok(limit)
+    })
 }
 
 /// The optimal weights of the angle's, rate's and acceleration's targets on d_K,
@@ -69,7 +80,7 @@ pub(crate) fn optimal_weights(
     horizon_s: f64,
     past: usize,
 ) -> ([Vec<f64>; 3], [f64; 3]) {
-    let problem = IncrementProblem::build(cfg, channel, horizon_s, Some(past)).unwrap();
+    let problem = IncrementProblem::build(cfg, channel, horizon_s, Some(past), usize::MAX).unwrap();
     let forms = problem.toeplitz().forms(0.0).unwrap();
     let rms = [0, 1, 2].map(|m| (problem.targets[m] - forms.full[m]).max(0.0).sqrt());
     (forms.weights, rms)
@@ -100,6 +111,7 @@ impl IncrementProblem {
         channel: usize,
         horizon_s: f64,
         past: Option<usize>,
+        cap: usize,
     ) -> Result<Self, SeaError> {
         check_channel(cfg, channel)?;
         let spec = &cfg.channels[channel];
@@ -125,6 +137,7 @@ impl IncrementProblem {
             .unwrap_or(1);
         let n = past
             .unwrap_or((2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING))
+            .min(cap)
             .max(1);
         // the wave part's R_x⁽ᵏ⁾ at s·Δt and h + s·Δt, s = 0..=n+1
         let table = |offset: f64| -> Vec<[f64; DERIVATIVES]> {

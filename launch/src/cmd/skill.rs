@@ -14,8 +14,8 @@ mod runner;
 mod score;
 
 use crate::error::{CliError, CliResult};
-use change::Source;
-use runner::{Runner, Scored, MODELS};
+use change::{Source, FADE_S};
+use runner::{Runner, Scored, Setup, MODELS};
 use score::{Row, Score};
 use swellcast_csv::is_circular;
 use swellcast_model::MAX_HORIZONS;
@@ -40,7 +40,11 @@ pub struct Args {
     /// Horizons in seconds, comma-separated (at most 16).
     #[arg(long, value_name = "H[,H…]", default_value = "0.25,0.5,1.0")]
     pub horizon: String,
-    /// Model to score besides the paper baseline: `direct`, `paper`, or `all`.
+    /// Model to score besides the paper baseline: `direct`, `paper`, `oracle` or `all`
+    /// (comma-separated). `oracle` is not a model: it is the sea's own Wiener predictor,
+    /// which knows the sea, from at most the samples before the scored window (after a
+    /// change, the new sea's only). Its realised error shows how far a window's luck
+    /// moves even the ideal predictor from the limit.
     #[arg(long, value_name = "NAME", default_value = "all")]
     pub model: String,
     /// Only these channels (comma-separated names); default all.
@@ -78,7 +82,8 @@ const AFTER_HELP: &str = "\
 Columns: RMSE of angle (deg), rate (deg/s) and acceleration (deg/s²) against the
 noise-free truth; the Wiener limit of each (the best linear predictor from the noisy
 past); ratio = RMSE / limit; cov95/cov50 = share of outcomes inside the 95 %/50 %
-limits; fb = share of predictions made by the model's safe fallback.
+limits; fb = share of predictions made by the model's safe fallback. A row with no
+scored outcome (a model still warming up in the window) is NaN throughout.
 
 Example:
   swellcast skill --sea moderate --duration 600 --seed 1 --horizon 0.25,0.5,1.0";
@@ -280,11 +285,24 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
     let limit_cfg = plan.change.map_or(cfg, |(to, _)| to);
 
     // runners[m][c], predictions ring[m][c][slot], scores[m][c][h]
+    // The oracle's past: the samples before the first scored origin, and after a change
+    // only the new sea's (after its fade).
+    let since = plan.change.map_or(0.0, |(_, at)| at + FADE_S);
+    let oracle_past = ((plan.first_s - since) / dt).max(1.0) as usize;
     let mut runners = Vec::new();
     for m in models {
         let mut per = Vec::new();
         for &c in channels {
-            per.push(Runner::new(m, dt, circular[c], horizons, tune).map_err(CliError::input)?);
+            let setup = Setup {
+                dt,
+                circular: circular[c],
+                horizons,
+                tune,
+                sea: limit_cfg,
+                channel: c,
+                oracle_past,
+            };
+            per.push(Runner::new(m, &setup).map_err(CliError::input)?);
         }
         runners.push(per);
     }

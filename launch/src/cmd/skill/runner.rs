@@ -3,9 +3,26 @@
 
 use swellcast_model::direct::{DirectChannel, DirectFlags, DirectSpec};
 use swellcast_model::{ChannelModel, ModelSpec, MAX_HORIZONS};
+use swellcast_sea::{SeaConfig, WienerPredictor};
 
-/// Models the harness knows, by command-line name. `paper` is always scored.
-pub const MODELS: &[&str] = &["paper", "direct"];
+/// Models the harness knows, by command-line name. `paper` is always scored; `oracle`
+/// is the sea's own Wiener predictor (it knows the sea: a reference, not a model).
+pub const MODELS: &[&str] = &["paper", "direct", "oracle"];
+
+/// What a runner is built from besides its model's name.
+pub struct Setup<'a> {
+    pub dt: f64,
+    pub circular: bool,
+    pub horizons: &'a [f64],
+    pub tune: &'a [(String, f64)],
+    /// The sea in force where the rows are scored, and the channel's index in it
+    /// (the oracle's predictor is this sea's).
+    pub sea: &'a SeaConfig,
+    pub channel: usize,
+    /// Most past samples the oracle may use: those before the first scored origin (of
+    /// the scored sea only, after a change). It uses the limit's own past if shorter.
+    pub oracle_past: usize,
+}
 
 /// One horizon's prediction reduced to what is scored.
 #[derive(Debug, Clone, Copy, Default)]
@@ -24,16 +41,18 @@ pub struct Scored {
 pub enum Runner {
     Paper(Box<ChannelModel>),
     Direct(Box<DirectChannel>),
+    Oracle(Box<Oracle>),
 }
 
 impl Runner {
-    pub fn new(
-        model: &str,
-        dt: f64,
-        circular: bool,
-        horizons: &[f64],
-        tune: &[(String, f64)],
-    ) -> Result<Self, String> {
+    pub fn new(model: &str, setup: &Setup) -> Result<Self, String> {
+        let Setup {
+            dt,
+            circular,
+            horizons,
+            tune,
+            ..
+        } = *setup;
         match model {
             "paper" => ChannelModel::new(&ModelSpec::paper(dt, circular), horizons)
                 .map(|m| Runner::Paper(Box::new(m)))
@@ -47,6 +66,7 @@ impl Runner {
             )
             .map(|m| Runner::Direct(Box::new(m)))
             .map_err(|e| e.to_string()),
+            "oracle" => Oracle::new(setup).map(|o| Runner::Oracle(Box::new(o))),
             other => Err(format!(
                 "unknown model `{other}` (have {})",
                 MODELS.join(", ")
@@ -88,6 +108,73 @@ impl Runner {
                     };
                 }
             }
+            Runner::Oracle(o) => o.step(z, out),
+        }
+    }
+}
+
+/// The sea's own finite-past Wiener predictor at each horizon, applied to the measured
+/// samples ([`WienerPredictor`]); its limits are ±1.96 and ±0.674 of its known error.
+pub struct Oracle {
+    predictors: Vec<WienerPredictor>,
+    circular: bool,
+    /// The last `span` samples (unwrapped for a heading), newest first at
+    /// `past[at..at + span]`: each sample is written twice, at `at` and `at + span`, so
+    /// that window is always contiguous without shifting the buffer.
+    past: Vec<f64>,
+    span: usize,
+    at: usize,
+    seen: usize,
+}
+
+impl Oracle {
+    fn new(setup: &Setup) -> Result<Self, String> {
+        let predictors = setup
+            .horizons
+            .iter()
+            .map(|&h| {
+                let h = ((h / setup.dt).round()).max(1.0) * setup.dt;
+                WienerPredictor::with_past_at_most(setup.sea, setup.channel, h, setup.oracle_past)
+                    .map_err(|e| format!("oracle at {h} s: {e}"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let span = predictors.iter().map(|p| p.span()).max().unwrap_or(1);
+        Ok(Oracle {
+            predictors,
+            circular: setup.circular,
+            past: vec![0.0; 2 * span],
+            span,
+            at: 0,
+            seen: 0,
+        })
+    }
+
+    fn step(&mut self, z: f64, out: &mut [Scored; MAX_HORIZONS]) {
+        let newest = (self.seen > 0).then(|| self.past[self.at]);
+        let y = match newest {
+            // a missing sample repeats the last one (the simulator has none)
+            _ if !z.is_finite() => newest.unwrap_or(0.0),
+            Some(p) if self.circular => p + (z - p + 180.0).rem_euclid(360.0) - 180.0,
+            _ => z,
+        };
+        self.at = (self.at + self.span - 1) % self.span;
+        self.past[self.at] = y;
+        self.past[self.at + self.span] = y;
+        self.seen += 1;
+        let warm = self.seen >= self.span;
+        let window = &self.past[self.at..self.at + self.span];
+        for (o, p) in out.iter_mut().zip(&self.predictors) {
+            let [angle, rate, accel] = p.predict(window);
+            let sd = p.limit.angle_rms;
+            *o = Scored {
+                angle,
+                rate,
+                accel,
+                half95: 1.959_964 * sd,
+                half50: 0.674_490 * sd,
+                warm,
+                fallback: false,
+            };
         }
     }
 }

@@ -39,7 +39,8 @@ impl Score {
     }
 
     pub fn row(&self, model: &str, channel: &str, horizon_s: f64, limit: [f64; 3]) -> Row {
-        let n = self.n.max(1) as f64;
+        // No scored outcome (e.g. a model still warming up): every figure is NaN, not 0.
+        let n = if self.n > 0 { self.n as f64 } else { f64::NAN };
         let nr = self.n_rate.max(1) as f64;
         let rmse = [
             (self.se_angle / n).sqrt(),
