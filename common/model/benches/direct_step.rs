@@ -186,9 +186,49 @@ fn startup_report() {
     );
 }
 
+/// The worst single sample: the family bank fits inside `step` (a refit every 10 s, a
+/// search of the whole grid after a change), so the mean hides the sample that carries
+/// a fit. Each step is timed alone over 2000 s of the input (its two sines are outside
+/// the family, so it sees changes and cold fits); reports the largest, the 99.9th
+/// percentile and the number over 1 ms and 5 ms, for a level channel and a heading.
+fn worst_step_report() {
+    let n = 40_000usize;
+    for (name, circular) in [("level", false), ("heading", true)] {
+        let spec = DirectSpec::default_for(DT, circular, 1.0);
+        let mut m = direct_with(&H10, spec);
+        let input = if circular { heading() } else { roll() };
+        let before = m.estimator().counters();
+        let mut ns = Vec::with_capacity(n);
+        for k in 0..n {
+            let z = input[(k + 4000) & (input.len() - 1)];
+            let t = Instant::now();
+            black_box(m.step(black_box(z))[0].angle);
+            ns.push(t.elapsed().as_nanos() as u64);
+        }
+        let after = m.estimator().counters();
+        ns.sort_unstable();
+        let max = ns[n - 1];
+        let p999 = ns[n * 999 / 1000];
+        let p50 = ns[n / 2];
+        let over = |limit: u64| ns.iter().filter(|&&v| v > limit).count();
+        println!(
+            "worst step, {name} 10 horizons ({n} samples): max {:.2} ms, p99.9 {:.1} µs, \
+             p50 {:.1} µs; {} samples over 1 ms, {} over 5 ms; family fits {}, changes {}",
+            max as f64 * 1e-6,
+            p999 as f64 * 1e-3,
+            p50 as f64 * 1e-3,
+            over(1_000_000),
+            over(5_000_000),
+            after.family_fits - before.family_fits,
+            after.changes - before.changes,
+        );
+    }
+}
+
 fn main() {
     startup_report();
     benches();
     Criterion::default().configure_from_args().final_summary();
     ratio_report();
+    worst_step_report();
 }
