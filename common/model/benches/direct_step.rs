@@ -190,20 +190,39 @@ fn startup_report() {
 /// search of the whole grid after a change), so the mean hides the sample that carries
 /// a fit. Each step is timed alone over 2000 s of the input (its two sines are outside
 /// the family, so it sees changes and cold fits); reports the largest, the 99.9th
-/// percentile and the number over 1 ms and 5 ms, for a level channel and a heading.
+/// percentile and the number over 1 ms and 5 ms, for a level channel and a heading, with
+/// the fits inline (`swellcast predict`) and on a worker thread (the estimator service).
 fn worst_step_report() {
     let n = 40_000usize;
-    for (name, circular) in [("level", false), ("heading", true)] {
+    for (name, circular, worker) in [
+        ("level", false, false),
+        ("heading", true, false),
+        ("level, fits on a worker", false, true),
+        ("heading, fits on a worker", true, true),
+    ] {
         let spec = DirectSpec::default_for(DT, circular, 1.0);
         let mut m = direct_with(&H10, spec);
+        if worker {
+            m.run_fits_on_worker().expect("worker thread");
+        }
         let input = if circular { heading() } else { roll() };
         let before = m.estimator().counters();
         let mut ns = Vec::with_capacity(n);
+        let mut in_flight = false;
         for k in 0..n {
             let z = input[(k + 4000) & (input.len() - 1)];
             let t = Instant::now();
             black_box(m.step(black_box(z))[0].angle);
             ns.push(t.elapsed().as_nanos() as u64);
+            // Real time gives a worker FIT_DELAY × 50 ms = 0.5 s; this loop runs the
+            // samples back to back, so it gives the worker 0.3 s (untimed) once a fit
+            // has begun. A worker still late then makes its installing sample wait
+            // (with 0.1 s on a loaded VM it sometimes was: max 7–9 ms).
+            let now = m.estimator().fit_in_flight();
+            if worker && now && !in_flight {
+                std::thread::sleep(std::time::Duration::from_millis(300));
+            }
+            in_flight = now;
         }
         let after = m.estimator().counters();
         ns.sort_unstable();

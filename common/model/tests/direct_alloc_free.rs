@@ -67,3 +67,23 @@ fn direct_per_sample_calls_do_not_allocate() {
         assert!(sum.is_finite());
     }
 }
+
+/// With the family bank's fits on a worker thread (the estimator service), the sample
+/// path — which then copies the record and hands it over — does not allocate either.
+#[test]
+fn with_fits_on_a_worker_the_sample_path_does_not_allocate() {
+    for circular in [false, true] {
+        let spec = DirectSpec::default_for(0.05, circular, 1.0);
+        let mut est = swellcast_model::direct::DirectEstimator::new(&spec).expect("spec");
+        est.run_fits_on_worker().expect("worker thread");
+        let before = allocs();
+        let mut sum = 0.0;
+        for k in 0..3000 {
+            let z = signal(k) + if circular { 180.0 } else { 0.0 };
+            sum += est.update(z).beta[0][0];
+        }
+        assert_eq!(allocs() - before, 0, "per-sample allocations");
+        assert!(est.counters().family_fits > 0, "no fit was made");
+        assert!(sum.is_finite());
+    }
+}

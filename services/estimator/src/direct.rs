@@ -19,8 +19,19 @@ impl DirectChannelEstimator {
         channel: usize,
         generation: u32,
     ) -> Result<Self, DirectSpecError> {
+        let mut estimator = DirectEstimator::new(spec)?;
+        // The family bank's fits (milliseconds, a cold search up to ~60 ms) would
+        // otherwise run inside one 50 ms cycle; on the worker they cost the cycle a copy
+        // of the record and are installed 10 samples later, as offline.
+        if let Err(e) = estimator.run_fits_on_worker() {
+            tracing::warn!(
+                channel,
+                error = %e,
+                "no worker thread for the family bank's fits: they run inside the cycle"
+            );
+        }
         Ok(Self {
-            estimator: DirectEstimator::new(spec)?,
+            estimator,
             channel: channel as u16,
             generation,
             frames: 0,

@@ -41,6 +41,12 @@ impl DirectChannel {
         &self.est
     }
 
+    /// Moves the family bank's fits to a worker thread
+    /// ([`DirectEstimator::run_fits_on_worker`]); the predictions do not change.
+    pub fn run_fits_on_worker(&mut self) -> std::io::Result<()> {
+        self.est.run_fits_on_worker()
+    }
+
     pub fn is_warm(&self) -> bool {
         self.est.params().flags & super::DirectFlags::WARMING_UP == 0
     }

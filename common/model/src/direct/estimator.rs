@@ -22,7 +22,7 @@
 //! minus the white sensor noise that the measured target contains (noise variance
 //! estimated as E[(Δ³z)²]/20: Δ³ of a 20 Hz sea is dominated by the noise).
 
-use super::family::FamilyBank;
+use super::family::deferred::{DeferredBank, Installed};
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
 use super::rls::{dot, SharedGain};
@@ -92,7 +92,7 @@ const FAMILY_REJECTED: f64 = 0.05;
 const FAMILY_EVIDENCE_S: f64 = 3.0;
 
 /// The family bank's own change detection: its errors at the check horizon, each over
-/// the error variance its fit expects ([`FamilyBank::expected_error_var`]), averaged over
+/// the error variance its fit expects ([`super::family::FamilyBank::expected_error_var`]), averaged over
 /// FAMILY_WATCH_S. Once that ratio has been at most FAMILY_CONSISTENT (the sea is the one
 /// fitted), a rise above FAMILY_CHANGE_RATIO is a change of sea state. Why: the model's
 /// own detector compares 3 s of errors with their 20 s mean, and a change whose errors
@@ -225,8 +225,17 @@ pub struct DirectEstimator {
     /// `n_family` regressors. It is weighed against the short bank first (`combine_family`,
     /// weight `family_weight`); that pair is then weighed against the long bank
     /// (`combine`), so the published β stays one β over φ.
-    family: Option<Box<FamilyBank>>,
+    /// Its fits run off the sample path and are installed FIT_DELAY samples after they
+    /// start ([`super::family::deferred`]).
+    family: Option<Box<DeferredBank>>,
     n_family: usize,
+    /// The installed fit's expected error variance by horizon (index h).
+    family_expected: [f64; MAX_STEPS + 1],
+    /// A new sea since the last fit began: the next one searches the whole grid.
+    family_forget: bool,
+    /// The family bank had been rejected (every horizon's weight below FAMILY_REJECTED)
+    /// when the fit in flight began.
+    family_was_rejected: bool,
     beta_family: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     family_ready: bool,
     combine_family: [Combination; MAX_STEPS],
@@ -329,7 +338,7 @@ impl DirectEstimator {
         params.n = n as u16;
         params.steps = spec.steps as u16;
         let warm = (spec.warmup_s / spec.dt).round() as u64;
-        let family = FamilyBank::new(spec).map(Box::new);
+        let family = DeferredBank::new(spec).map(Box::new);
         let n_family = family.as_ref().map_or(0, |f| f.regressors());
         let first_fit = family.as_ref().map_or(u64::MAX, |f| f.window() as u64);
         let combine = Combination::new((spec.dt / COMBINE_TAU_S).min(1.0));
@@ -355,6 +364,9 @@ impl DirectEstimator {
             beta_short: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             family,
             n_family,
+            family_expected: [f64::NAN; MAX_STEPS + 1],
+            family_forget: false,
+            family_was_rejected: false,
             beta_family: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             family_ready: false,
             combine_family: [combine; MAX_STEPS],
@@ -535,11 +547,9 @@ impl DirectEstimator {
                 let e_family = y - self.pred_family[s][h - 1];
                 self.combine_family[h - 1].push(e_family, y - self.pred_short[s][h - 1]);
                 if h == self.steps - self.reach {
-                    if let Some(bank) = self.family.as_ref() {
-                        let ev = bank.expected_error_var(h);
-                        if ev.is_finite() && ev > 0.0 {
-                            self.family_ratio.push(e_family * e_family / ev);
-                        }
+                    let ev = self.family_expected[h];
+                    if ev.is_finite() && ev > 0.0 {
+                        self.family_ratio.push(e_family * e_family / ev);
                     }
                 }
             }
@@ -645,8 +655,10 @@ impl DirectEstimator {
     }
 
     /// Refits the family bank when due: every FAMILY_REFIT_S once `family_s` of the
-    /// current sea is recorded, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S.
+    /// current sea is recorded, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S. A fit
+    /// begun here is installed FIT_DELAY samples later ([`Self::install_family`]).
     fn refit_family(&mut self) {
+        self.install_family();
         let Some(bank) = self.family.as_mut() else {
             return;
         };
@@ -654,6 +666,7 @@ impl DirectEstimator {
         if done < self.next_fit
             || done < self.clean_from
             || ((done - self.clean_from) as usize) < bank.window()
+            || bank.is_pending()
         {
             return;
         }
@@ -665,24 +678,9 @@ impl DirectEstimator {
             .all(|u| *u < FAMILY_REJECTED);
         let clean = (done - self.clean_from) as usize;
         self.counters.family_fits += 1;
-        if bank.refit(&self.regs, clean, noise, &mut self.beta_family) {
-            if !self.family_ready || rejected {
-                for c in self.combine_family.iter_mut() {
-                    *c = Combination::new(c.s11.alpha);
-                }
-            }
-            self.family_ready = true;
-            if let Some(f) = bank.last() {
-                tracing::debug!(
-                    through = self.t,
-                    shape = ?f.shape,
-                    scale2 = f.scale2,
-                    weight_1s = self.family_weight[(self.steps - self.reach).saturating_sub(1)],
-                    long_weight_1s = self.weight[(self.steps - self.reach).saturating_sub(1)],
-                    "family bank refit"
-                );
-            }
-        }
+        bank.begin(self.t, &self.regs, clean, noise, self.family_forget);
+        self.family_forget = false;
+        self.family_was_rejected = rejected;
         // A refit that follows a rejected fit waits twice as long as the last (up to the
         // steady interval): a sea outside the family would otherwise cost a fit every
         // 10 s for nothing.
@@ -701,12 +699,60 @@ impl DirectEstimator {
         self.next_fit = done + (every / self.spec.dt).round() as u64;
     }
 
+    /// Installs the family bank's fit in flight when it is due: its β from the next
+    /// sample on, and a fresh combination if the bank was not serving (or rejected).
+    fn install_family(&mut self) {
+        let Some(bank) = self.family.as_mut() else {
+            return;
+        };
+        let Some(installed) = bank.finish(self.t, &mut self.beta_family, &mut self.family_expected)
+        else {
+            return;
+        };
+        let Installed::Fit(fit) = installed else {
+            return;
+        };
+        if !self.family_ready || self.family_was_rejected {
+            for c in self.combine_family.iter_mut() {
+                *c = Combination::new(c.s11.alpha);
+            }
+        }
+        self.family_ready = true;
+        if let Some(f) = fit {
+            tracing::debug!(
+                through = self.t,
+                shape = ?f.shape,
+                scale2 = f.scale2,
+                weight_1s = self.family_weight[(self.steps - self.reach).saturating_sub(1)],
+                long_weight_1s = self.weight[(self.steps - self.reach).saturating_sub(1)],
+                "family bank refit"
+            );
+        }
+    }
+
+    /// A family bank fit has begun and is not installed yet (it is due FIT_DELAY samples
+    /// after it began).
+    pub fn fit_in_flight(&self) -> bool {
+        self.family.as_ref().is_some_and(|b| b.is_pending())
+    }
+
+    /// Moves the family bank's fits to a worker thread (the estimator service: a fit
+    /// then costs the sample only a copy of the record). The parameters do not change.
+    /// Fails only if the thread cannot be started; the fits then stay inline.
+    pub fn run_fits_on_worker(&mut self) -> std::io::Result<()> {
+        match self.family.as_mut() {
+            Some(bank) => bank.run_on_worker(),
+            None => Ok(()),
+        }
+    }
+
     /// The current sea starts at sample `t`: the family bank's fits wait for a clean
     /// record of it.
     fn new_sea(&mut self, t: u64) {
         if let Some(bank) = self.family.as_mut() {
-            bank.forget();
+            bank.cancel();
         }
+        self.family_forget = true;
         self.clean_from = t;
         self.family_ready = false;
         self.family_backoff = 1.0;

@@ -242,3 +242,60 @@ fn arima032_paper_yaw_against_exact_v() {
         assert!(ratio < bound, "{l} steps: ratio {ratio}");
     }
 }
+
+/// Bit for bit, the parameters `p` and `q` (β of every step, the sd vectors, the flags).
+fn same_params(p: &DirectParams, q: &DirectParams) -> bool {
+    let bits = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits());
+    p.through == q.through
+        && p.flags == q.flags
+        && p.noise_sd.to_bits() == q.noise_sd.to_bits()
+        && p.beta.iter().zip(&q.beta).all(|(a, b)| bits(a, b))
+        && bits(&p.sd_angle, &q.sd_angle)
+        && bits(&p.sd_rate, &q.sd_rate)
+        && bits(&p.sd_accel, &q.sd_accel)
+}
+
+/// The family bank's fits on a worker thread (the estimator service) give the very
+/// parameters of inline fits (`swellcast predict`), sample by sample, through fits, a
+/// change of sea state and its cold search, for a level channel and a heading; and the
+/// bank matters (without it the parameters differ), so the comparison is not vacuous.
+#[test]
+fn fits_on_a_worker_give_the_inline_parameters() {
+    for circular in [false, true] {
+        let spec = DirectSpec::default_for(DT, circular, 1.0);
+        let off = DirectSpec {
+            family_s: 0.0,
+            ..spec
+        };
+        let mut inline = DirectEstimator::new(&spec).expect("spec");
+        let mut worker = DirectEstimator::new(&spec).expect("spec");
+        worker.run_fits_on_worker().expect("worker thread");
+        let mut without = DirectEstimator::new(&off).expect("spec");
+        let mut noise = Noise(7);
+        let (mut differs_from_off, mut x1, mut x2) = (0usize, 0.0f64, 0.0f64);
+        for k in 0..9000 {
+            // A narrow-band sea (an AR(2) resonator), 9 s, then 5 s and 4× stronger after 250 s.
+            let (period, sd) = if k < 5000 { (9.0, 1.0) } else { (5.0, 4.0) };
+            let w = std::f64::consts::TAU / period * DT;
+            let r = 0.995f64;
+            let x = 2.0 * r * w.cos() * x1 - r * r * x2 + sd * 0.05 * noise.normal();
+            (x2, x1) = (x1, x);
+            let z = if circular {
+                (200.0 + 0.2 * k as f64 * DT + x).rem_euclid(360.0)
+            } else {
+                x
+            } + 0.003 * noise.normal();
+            let p = *inline.update(z);
+            let q = *worker.update(z);
+            assert!(same_params(&p, &q), "sample {k}: worker and inline differ");
+            differs_from_off += usize::from(!same_params(&p, without.update(z)));
+        }
+        let c = inline.counters();
+        assert!(c.family_fits >= 5, "only {} fits", c.family_fits);
+        assert!(c.changes >= 1, "the change was not detected");
+        assert!(
+            differs_from_off > 1000,
+            "the bank changed {differs_from_off} samples"
+        );
+    }
+}

@@ -19,6 +19,7 @@
 //! level.
 
 pub mod cells;
+pub mod deferred;
 pub mod heading;
 pub mod likelihood;
 pub mod project;
@@ -109,6 +110,14 @@ impl FamilyBank {
         }
     }
 
+    /// Samples of record the longest stage fits (what a copy of the record must hold).
+    pub fn longest_window(&self) -> usize {
+        match &self.stages {
+            Stages::Level(s) => s.iter().map(BlockFit::window).max().unwrap_or(0),
+            Stages::Heading(s) => s.iter().map(IncrementFit::window).max().unwrap_or(0),
+        }
+    }
+
     /// Regressors of φ's prefix that the bank's β covers.
     pub fn regressors(&self) -> usize {
         self.projector.regressors()
@@ -142,21 +151,33 @@ impl FamilyBank {
         noise_var: f64,
         beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
     ) -> bool {
+        self.refit_from(|k| regs.lag(k), regs.origin(), clean, noise_var, beta)
+    }
+
+    /// [`Self::refit`] of a record given as `lag(k)`, the sample k steps back (0 = newest),
+    /// and the regressors' origin (a copy of the record: [`deferred`]).
+    pub fn refit_from(
+        &mut self,
+        lag: impl Fn(usize) -> f64,
+        origin: f64,
+        clean: usize,
+        noise_var: f64,
+        beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
+    ) -> bool {
         let warm = self
             .last
             .filter(|_| !self.fits.is_multiple_of(COLD_EVERY))
             .map(|f| f.index);
         self.fits = self.fits.wrapping_add(1);
-        let lag = |k| regs.lag(k);
         let projected = match &mut self.stages {
             Stages::Level(s) => {
                 let Some(stage) = s.iter_mut().rev().find(|f| f.window() <= clean) else {
                     return false;
                 };
-                let Some(fit) = stage.fit(lag, noise_var, warm) else {
+                let Some(fit) = stage.fit(&lag, noise_var, warm) else {
                     return false;
                 };
-                let mean = fit.mean + regs.origin();
+                let mean = fit.mean + origin;
                 self.projector
                     .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
                     .then_some(fit)
@@ -165,7 +186,7 @@ impl FamilyBank {
                 let Some(stage) = s.iter_mut().rev().find(|f| f.window() <= clean) else {
                     return false;
                 };
-                let Some(fit) = stage.fit(lag, noise_var, warm) else {
+                let Some(fit) = stage.fit(&lag, noise_var, warm) else {
                     return false;
                 };
                 // The mean increment of the block means is the mean turn rate × d.

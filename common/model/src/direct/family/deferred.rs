@@ -1,0 +1,325 @@
+//! The family bank's fits off the sample path: a fit begun at sample t is installed at
+//! t + [`FIT_DELAY`], whether it ran inline or on a worker thread.
+//!
+//! Why: a fit is a search of the bank's grid (milliseconds; a cold search of a heading's
+//! grid up to ~60 ms on the bench), and run inside the sample that schedules it, it
+//! delays that sample's parameters past the pipeline's 50 ms cycle (the predictor then
+//! serves a stale forecast). On a worker the estimator's cycle only copies the record;
+//! the fit has [`FIT_DELAY`] samples to finish. Why a fixed delay and not "when done":
+//! the result is then a pure function of the samples, so `swellcast predict` (inline)
+//! and the pipeline (worker) publish bit-identical parameters, and every run is
+//! deterministic. If the worker is late, installing waits for it.
+
+use super::likelihood::Fit;
+use super::FamilyBank;
+use crate::direct::regressors::Regressors;
+use crate::direct::{DirectSpec, MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::thread::JoinHandle;
+
+/// Samples between the start of a fit and its installation (0.5 s at 20 Hz): ~10× the
+/// slowest fit measured, so a worker on a loaded machine is not waited for.
+pub const FIT_DELAY: u64 = 10;
+
+type Beta = [[f64; MAX_REGRESSORS]; MAX_STEPS];
+
+/// What one fit needs (copied from the estimator at its start) and what it yields.
+struct Slot {
+    bank: FamilyBank,
+    /// The newest samples, newest first, and the regressors' origin.
+    record: Vec<f64>,
+    len: usize,
+    origin: f64,
+    clean: usize,
+    noise: f64,
+    /// A new sea since the last fit: search the whole grid.
+    forget: bool,
+    /// A job is waiting for the worker.
+    job: bool,
+    /// Its outcome is ready.
+    done: bool,
+    ok: bool,
+    beta: Box<Beta>,
+    /// Expected error variance of the fitted β by horizon (index h, 1-based).
+    expected: [f64; MAX_STEPS + 1],
+    last: Option<Fit>,
+    /// The worker should exit.
+    stop: bool,
+}
+
+impl Slot {
+    fn run(&mut self) {
+        if self.forget {
+            self.bank.forget();
+        }
+        let (record, len) = (&self.record, self.len);
+        let lag = |k: usize| if k < len { record[k] } else { 0.0 };
+        self.ok = self
+            .bank
+            .refit_from(lag, self.origin, self.clean, self.noise, &mut self.beta);
+        if self.ok {
+            for (h, e) in self.expected.iter_mut().enumerate() {
+                *e = if h == 0 {
+                    f64::NAN
+                } else {
+                    self.bank.expected_error_var(h)
+                };
+            }
+            self.last = self.bank.last();
+        }
+        self.done = true;
+    }
+}
+
+struct Shared {
+    slot: Mutex<Slot>,
+    /// To the worker: a job (or stop).
+    wake: Condvar,
+    /// To the estimator: the job is done.
+    ready: Condvar,
+}
+
+fn lock(m: &Mutex<Slot>) -> MutexGuard<'_, Slot> {
+    // A worker that panicked mid-fit leaves a bank in an unknown state; its outcome is
+    // not used (`done` stays false, see `finish`).
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+enum Mode {
+    Inline(Box<Slot>),
+    /// Only inside [`DeferredBank::run_on_worker`], or if it failed and lost the bank
+    /// (no fits then).
+    Moving,
+    Worker {
+        shared: Arc<Shared>,
+        thread: Option<JoinHandle<()>>,
+    },
+}
+
+/// A fit in flight: installed at sample `due`.
+#[derive(Clone, Copy)]
+struct Pending {
+    due: u64,
+}
+
+/// What [`DeferredBank::finish`] installed.
+pub enum Installed {
+    /// A fit's β, its expected error variances and the fit.
+    Fit(Option<Fit>),
+    /// The fit failed (flat record, failed projection): β untouched.
+    Failed,
+}
+
+pub struct DeferredBank {
+    window: usize,
+    regressors: usize,
+    mode: Mode,
+    pending: Option<Pending>,
+}
+
+impl DeferredBank {
+    /// The bank of `spec` ([`FamilyBank::new`]), fitting inline until
+    /// [`Self::run_on_worker`].
+    pub fn new(spec: &DirectSpec) -> Option<Self> {
+        let bank = FamilyBank::new(spec)?;
+        let window = bank.window();
+        let regressors = bank.regressors();
+        let capacity = bank.longest_window().min(MAX_SPAN);
+        Some(DeferredBank {
+            window,
+            regressors,
+            mode: Mode::Inline(Box::new(Slot {
+                bank,
+                record: vec![0.0; capacity],
+                len: 0,
+                origin: 0.0,
+                clean: 0,
+                noise: 0.0,
+                forget: false,
+                job: false,
+                done: false,
+                ok: false,
+                beta: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+                expected: [f64::NAN; MAX_STEPS + 1],
+                last: None,
+                stop: false,
+            })),
+            pending: None,
+        })
+    }
+
+    /// Moves the fits to a worker thread (the estimator service); the results do not
+    /// change. Idempotent. Fails only if the thread cannot be started (the fits then
+    /// stay inline).
+    pub fn run_on_worker(&mut self) -> std::io::Result<()> {
+        let slot = match std::mem::replace(&mut self.mode, Mode::Moving) {
+            Mode::Inline(slot) => slot,
+            other => {
+                self.mode = other;
+                return Ok(());
+            }
+        };
+        let shared = Arc::new(Shared {
+            slot: Mutex::new(*slot),
+            wake: Condvar::new(),
+            ready: Condvar::new(),
+        });
+        let worker = Arc::clone(&shared);
+        let spawned = std::thread::Builder::new()
+            .name("family-fit".into())
+            .spawn(move || {
+                let mut slot = lock(&worker.slot);
+                loop {
+                    while !slot.job && !slot.stop {
+                        slot = worker
+                            .wake
+                            .wait(slot)
+                            .unwrap_or_else(PoisonError::into_inner);
+                    }
+                    if slot.stop {
+                        return;
+                    }
+                    slot.job = false;
+                    slot.run();
+                    worker.ready.notify_one();
+                }
+            });
+        match spawned {
+            Ok(thread) => {
+                self.mode = Mode::Worker {
+                    shared,
+                    thread: Some(thread),
+                };
+                Ok(())
+            }
+            Err(e) => {
+                let slot = Arc::try_unwrap(shared)
+                    .ok()
+                    .map(|s| s.slot.into_inner().unwrap_or_else(PoisonError::into_inner));
+                if let Some(slot) = slot {
+                    self.mode = Mode::Inline(Box::new(slot));
+                }
+                Err(e)
+            }
+        }
+    }
+
+    /// Samples of clean record the first fit needs.
+    pub fn window(&self) -> usize {
+        self.window
+    }
+
+    /// Regressors of φ's prefix that the bank's β covers.
+    pub fn regressors(&self) -> usize {
+        self.regressors
+    }
+
+    /// A fit in flight.
+    pub fn is_pending(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// Drops the fit in flight (a new sea): it is never installed.
+    pub fn cancel(&mut self) {
+        self.pending = None;
+    }
+
+    /// Starts a fit of the newest samples of `regs` (`clean` of them of the current sea)
+    /// at sample `t`, to be installed at t + [`FIT_DELAY`]; `forget`: a new sea since the
+    /// last fit. False (nothing started) while another fit is in flight.
+    pub fn begin(
+        &mut self,
+        t: u64,
+        regs: &Regressors,
+        clean: usize,
+        noise: f64,
+        forget: bool,
+    ) -> bool {
+        if self.pending.is_some() {
+            return false;
+        }
+        let fill = |slot: &mut Slot| {
+            let len = clean.min(slot.record.len());
+            for (k, v) in slot.record[..len].iter_mut().enumerate() {
+                *v = regs.lag(k);
+            }
+            slot.len = len;
+            slot.origin = regs.origin();
+            slot.clean = clean;
+            slot.noise = noise;
+            slot.forget = forget;
+            slot.done = false;
+            slot.ok = false;
+        };
+        match &mut self.mode {
+            Mode::Inline(slot) => {
+                fill(slot);
+                slot.run();
+            }
+            Mode::Moving => return false,
+            Mode::Worker { shared, .. } => {
+                // The worker is idle here: the last fit was installed (or cancelled and
+                // long finished: fits are ≥ 10 s apart).
+                let mut slot = lock(&shared.slot);
+                fill(&mut slot);
+                slot.job = true;
+                drop(slot);
+                shared.wake.notify_one();
+            }
+        }
+        self.pending = Some(Pending { due: t + FIT_DELAY });
+        true
+    }
+
+    /// At sample `t`: installs the fit in flight if it is due — β into `beta` and the
+    /// expected error variances into `expected` — waiting for the worker if it is late.
+    /// None when nothing is due.
+    pub fn finish(
+        &mut self,
+        t: u64,
+        beta: &mut Beta,
+        expected: &mut [f64; MAX_STEPS + 1],
+    ) -> Option<Installed> {
+        let due = self.pending?.due;
+        if t < due {
+            return None;
+        }
+        self.pending = None;
+        let install = |slot: &Slot, beta: &mut Beta, expected: &mut [f64; MAX_STEPS + 1]| {
+            if slot.done && slot.ok {
+                *beta = *slot.beta;
+                *expected = slot.expected;
+                Installed::Fit(slot.last)
+            } else {
+                Installed::Failed
+            }
+        };
+        Some(match &mut self.mode {
+            Mode::Inline(slot) => install(slot, beta, expected),
+            Mode::Moving => Installed::Failed,
+            Mode::Worker { shared, .. } => {
+                let mut slot = lock(&shared.slot);
+                while slot.job && !slot.done {
+                    slot = shared
+                        .ready
+                        .wait(slot)
+                        .unwrap_or_else(PoisonError::into_inner);
+                }
+                install(&slot, beta, expected)
+            }
+        })
+    }
+}
+
+impl Drop for DeferredBank {
+    fn drop(&mut self) {
+        if let Mode::Worker { shared, thread } = &mut self.mode {
+            lock(&shared.slot).stop = true;
+            shared.wake.notify_one();
+            if let Some(t) = thread.take() {
+                // A worker that panicked has nothing left to clean up.
+                let _ = t.join();
+            }
+        }
+    }
+}
