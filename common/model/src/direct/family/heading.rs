@@ -13,7 +13,9 @@
 
 #[cfg(doc)]
 use super::likelihood::block_correlation_stages;
-use super::likelihood::{block_correlations, climb, gls_loglik, keep, Fit, Tables};
+use super::likelihood::{
+    block_correlations, block_mean, climb, gls_loglik, keep, spread, Fit, Tables,
+};
 use super::spectrum::{self, GRID_LEN};
 use std::sync::Arc;
 
@@ -199,23 +201,14 @@ impl IncrementFit {
         warm: Option<usize>,
     ) -> Option<Fit> {
         let (d, nb) = (self.d, self.blocks);
-        let block = |b: usize| {
-            let first = (nb - 1 - b) * d;
-            (first..first + d).map(&lag).sum::<f64>() / d as f64
-        };
-        let mut last = block(0);
+        let mut last = block_mean(&lag, d, nb, 0);
         for (b, y) in self.y.iter_mut().enumerate() {
-            let next = block(b + 1);
+            let next = block_mean(&lag, d, nb, b + 1);
             *y = next - last;
             last = next;
         }
-        let n = self.y.len() as f64;
-        let mean = self.y.iter().sum::<f64>() / n;
-        let var = self.y.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n;
         let block_noise = noise_var.max(0.0) / d as f64;
-        if !(var.is_finite() && var > 1e-3 * block_noise && var > f64::MIN_POSITIVE) {
-            return None;
-        }
+        let var = spread(&self.y, block_noise)?;
         self.memo.clear();
         let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
         if let Some(i) = warm.filter(|i| *i < HEADING_LEN) {

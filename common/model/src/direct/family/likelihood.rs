@@ -206,16 +206,10 @@ impl BlockFit {
     ) -> Option<Fit> {
         let (d, nb) = (self.d, self.blocks);
         for (b, y) in self.y.iter_mut().enumerate() {
-            // Oldest block first.
-            let first = (nb - 1 - b) * d;
-            *y = (first..first + d).map(&lag).sum::<f64>() / d as f64;
+            *y = block_mean(&lag, d, nb, b);
         }
-        let mean = self.y.iter().sum::<f64>() / nb as f64;
-        let var = self.y.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / nb as f64;
         let block_noise = noise_var.max(0.0) / d as f64;
-        if !(var.is_finite() && var > 1e-3 * block_noise && var > f64::MIN_POSITIVE) {
-            return None;
-        }
+        let var = spread(&self.y, block_noise)?;
         self.seen.fill((f64::NAN, 0.0, 0.0, 0.0));
         // Coarse pass ([`spectrum::for_each_coarse`]), unless warm.
         let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
@@ -312,6 +306,23 @@ impl BlockFit {
         self.gamma[0] += block_noise;
         gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.prev)
     }
+}
+
+/// The mean of block `b` (0 = the oldest) of the `blocks` blocks of `d` samples that end
+/// at the newest sample, `lag(k)` being the sample k steps back. Shared by the level fit
+/// (the block means) and the heading's (their increments).
+pub(super) fn block_mean(lag: &impl Fn(usize) -> f64, d: usize, blocks: usize, b: usize) -> f64 {
+    let first = (blocks - 1 - b) * d;
+    (first..first + d).map(lag).sum::<f64>() / d as f64
+}
+
+/// The variance of the record `y` about its mean, or None if the record is flat: not
+/// above a thousandth of the block means' noise `block_noise` (nothing to fit).
+pub(super) fn spread(y: &[f64], block_noise: f64) -> Option<f64> {
+    let n = y.len() as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    let var = y.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n;
+    (var.is_finite() && var > 1e-3 * block_noise && var > f64::MIN_POSITIVE).then_some(var)
 }
 
 /// Exact Gaussian log-likelihood (constants dropped) of `y` under the Toeplitz covariance
