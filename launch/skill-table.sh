@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates docs/skill-table.md: `swellcast skill` on every preset and on the seas in
 # launch/skill-seas/ (seas the default model was not tuned on), paper baseline and the
-# direct (default) model, 0.25/0.5/1.0 s. About 5 minutes on 2 cores.
+# direct (default) model and the oracle (the sea's own Wiener predictor), 0.25/0.5/1.0 s.
+# About 6 minutes on 2 cores.
 #
 #   launch/skill-table.sh            # writes docs/skill-table.md
 #   DURATION=600 launch/skill-table.sh /tmp/quick.md
@@ -29,7 +30,9 @@ trap 'rm -f "$tmp"' EXIT
   echo "angle, rate and acceleration against the noise-free truth (for a heading the limit is"
   echo "the best linear predictor from its noisy increments, drift included); cov95/cov50 the share of true"
   echo "angles inside the 95 %/50 % limits; *missed targets* lists the issue-5 targets the"
-  echo "direct model misses on that row (ratios at h ≥ 0.5 s; coverage at every h)."
+  echo "direct model misses on that row (ratios at h ≥ 0.5 s; coverage at every h). The oracle"
+  echo "rows are the sea's own Wiener predictor on the same samples (it knows the sea): the"
+  echo "yardstick's check, near 1 but for the sampling error of the window."
   echo "See docs/skill.md for the method."
   for sea in calm moderate rough launch/skill-seas/*.toml; do
     "$bin" skill --sea "$sea" --duration "$duration" --skip "$skip" --seed "$seed" \

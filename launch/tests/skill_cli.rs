@@ -213,7 +213,7 @@ fn change_of_sea_state_is_followed_within_a_minute() {
 
 /// Adaptation, seed 5: the model's 3 s/20 s detector misses the change on pitch and the
 /// family bank's own detector (its errors against its fit's expected error) finds it.
-/// Measured 1.11/1.21 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
+/// Measured 1.11/1.22 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
 /// rejects.
 #[test]
 fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {
