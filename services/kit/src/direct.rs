@@ -113,16 +113,7 @@ pub fn direct_params_from_wire(w: &DirectChannelParams, into: &mut DirectParams)
 
 /// Bit-exact equality of two parameter blocks (`DirectParams` has no `PartialEq`).
 pub fn same_direct_params(a: &DirectParams, b: &DirectParams) -> bool {
-    let bits = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits());
-    a.through == b.through
-        && a.n == b.n
-        && a.steps == b.steps
-        && a.flags == b.flags
-        && a.noise_sd.to_bits() == b.noise_sd.to_bits()
-        && a.beta.iter().zip(&b.beta).all(|(x, y)| bits(x, y))
-        && bits(&a.sd_angle, &b.sd_angle)
-        && bits(&a.sd_rate, &b.sd_rate)
-        && bits(&a.sd_accel, &b.sd_accel)
+    a.bit_identical(b)
 }
 
 #[cfg(test)]

@@ -41,6 +41,21 @@ pub struct DirectParams {
 }
 
 impl DirectParams {
+    /// Bit for bit the same parameters (β of every step, the sd vectors, noise, flags,
+    /// indices): the check that the pipeline publishes what `swellcast predict` computes.
+    pub fn bit_identical(&self, other: &DirectParams) -> bool {
+        let bits = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits());
+        self.through == other.through
+            && self.n == other.n
+            && self.steps == other.steps
+            && self.flags == other.flags
+            && self.noise_sd.to_bits() == other.noise_sd.to_bits()
+            && self.beta.iter().zip(&other.beta).all(|(x, y)| bits(x, y))
+            && bits(&self.sd_angle, &other.sd_angle)
+            && bits(&self.sd_rate, &other.sd_rate)
+            && bits(&self.sd_accel, &other.sd_accel)
+    }
+
     pub fn empty() -> Self {
         DirectParams {
             through: u64::MAX,

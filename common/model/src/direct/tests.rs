@@ -243,18 +243,6 @@ fn arima032_paper_yaw_against_exact_v() {
     }
 }
 
-/// Bit for bit, the parameters `p` and `q` (β of every step, the sd vectors, the flags).
-fn same_params(p: &DirectParams, q: &DirectParams) -> bool {
-    let bits = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits());
-    p.through == q.through
-        && p.flags == q.flags
-        && p.noise_sd.to_bits() == q.noise_sd.to_bits()
-        && p.beta.iter().zip(&q.beta).all(|(a, b)| bits(a, b))
-        && bits(&p.sd_angle, &q.sd_angle)
-        && bits(&p.sd_rate, &q.sd_rate)
-        && bits(&p.sd_accel, &q.sd_accel)
-}
-
 /// The family bank's fits on a worker thread (the estimator service) give the very
 /// parameters of inline fits (`swellcast predict`), sample by sample, through fits, a
 /// change of sea state and its cold search, for a level channel and a heading; and the
@@ -287,8 +275,8 @@ fn fits_on_a_worker_give_the_inline_parameters() {
             } + 0.003 * noise.normal();
             let p = *inline.update(z);
             let q = *worker.update(z);
-            assert!(same_params(&p, &q), "sample {k}: worker and inline differ");
-            differs_from_off += usize::from(!same_params(&p, without.update(z)));
+            assert!(p.bit_identical(&q), "sample {k}: worker and inline differ");
+            differs_from_off += usize::from(!p.bit_identical(without.update(z)));
         }
         let c = inline.counters();
         assert!(c.family_fits >= 5, "only {} fits", c.family_fits);
