@@ -21,6 +21,9 @@ use std::thread::JoinHandle;
 /// slowest fit measured, so a worker on a loaded machine is not waited for.
 pub const FIT_DELAY: u64 = 10;
 
+/// How often a wait for a late worker checks that it is still alive.
+const WORKER_CHECK: std::time::Duration = std::time::Duration::from_millis(50);
+
 type Beta = [[f64; MAX_REGRESSORS]; MAX_STEPS];
 
 /// What one fit needs (copied from the estimator at its start) and what it yields.
@@ -45,10 +48,17 @@ struct Slot {
     last: Option<Fit>,
     /// The worker should exit.
     stop: bool,
+    /// Tests: the next fit panics (a bug in a fit must not hang the estimator).
+    #[cfg(test)]
+    panic_next: bool,
 }
 
 impl Slot {
     fn run(&mut self) {
+        #[cfg(test)]
+        if std::mem::take(&mut self.panic_next) {
+            panic!("a fit panicked (test)");
+        }
         if self.forget {
             self.bank.forget();
         }
@@ -87,6 +97,8 @@ fn lock(m: &Mutex<Slot>) -> MutexGuard<'_, Slot> {
 
 enum Mode {
     Inline(Box<Slot>),
+    /// The worker thread died (a fit panicked): no more fits; the other banks serve.
+    Dead,
     /// Only inside [`DeferredBank::run_on_worker`], or if it failed and lost the bank
     /// (no fits then).
     Moving,
@@ -143,6 +155,8 @@ impl DeferredBank {
                 expected: [f64::NAN; MAX_STEPS + 1],
                 last: None,
                 stop: false,
+                #[cfg(test)]
+                panic_next: false,
             })),
             pending: None,
         })
@@ -256,7 +270,7 @@ impl DeferredBank {
                 fill(slot);
                 slot.run();
             }
-            Mode::Moving => return false,
+            Mode::Moving | Mode::Dead => return false,
             Mode::Worker { shared, .. } => {
                 // The worker is idle here: the last fit was installed (or cancelled and
                 // long finished: fits are ≥ 10 s apart).
@@ -294,20 +308,41 @@ impl DeferredBank {
                 Installed::Failed
             }
         };
-        Some(match &mut self.mode {
-            Mode::Inline(slot) => install(slot, beta, expected),
-            Mode::Moving => Installed::Failed,
-            Mode::Worker { shared, .. } => {
+        let dead = match &mut self.mode {
+            Mode::Inline(slot) => return Some(install(slot, beta, expected)),
+            Mode::Moving | Mode::Dead => return Some(Installed::Failed),
+            Mode::Worker { shared, thread } => {
+                let alive =
+                    |t: &Option<JoinHandle<()>>| t.as_ref().is_some_and(|t| !t.is_finished());
                 let mut slot = lock(&shared.slot);
-                while slot.job && !slot.done {
+                // A worker that died never signals: check it is alive while waiting.
+                while slot.job && !slot.done && alive(thread) {
                     slot = shared
                         .ready
-                        .wait(slot)
-                        .unwrap_or_else(PoisonError::into_inner);
+                        .wait_timeout(slot, WORKER_CHECK)
+                        .map(|(g, _)| g)
+                        .unwrap_or_else(|e| e.into_inner().0);
                 }
-                install(&slot, beta, expected)
+                if slot.done {
+                    return Some(install(&slot, beta, expected));
+                }
+                // Not done: a fit that panicked (the lock poisoned, the thread ending).
+                !alive(thread) || shared.slot.is_poisoned()
             }
-        })
+        };
+        if dead {
+            tracing::error!(
+                "direct model: the family bank's worker thread died; its fits are off, \
+                 the learnt banks serve"
+            );
+            self.mode = Mode::Dead;
+        }
+        Some(Installed::Failed)
+    }
+
+    /// The worker thread died (a fit panicked); the bank makes no more fits.
+    pub fn is_dead(&self) -> bool {
+        matches!(self.mode, Mode::Dead)
     }
 }
 
@@ -321,5 +356,90 @@ impl Drop for DeferredBank {
                 let _ = t.join();
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::direct::regressors::Layout;
+    use crate::direct::tests::Noise;
+
+    /// 60 s of a noisy 9 s swell in the regressors' history.
+    fn record(spec: &DirectSpec) -> Regressors {
+        let mut regs = Regressors::new(Layout::new(spec));
+        let mut noise = Noise(3);
+        let (mut x1, mut x2) = (0.0, 0.0);
+        let w = std::f64::consts::TAU / 9.0 * spec.dt;
+        for _ in 0..1200 {
+            let x = 2.0 * 0.995 * w.cos() * x1 - 0.995f64.powi(2) * x2 + 0.05 * noise.normal();
+            (x2, x1) = (x1, x);
+            regs.push(x + 0.003 * noise.normal());
+        }
+        regs
+    }
+
+    /// A fit is installed at its due sample, not before, and equals the inline one.
+    #[test]
+    fn a_worker_fit_is_installed_when_due() {
+        let spec = DirectSpec::default_for(0.05, false, 1.0);
+        let regs = record(&spec);
+        let mut inline = DeferredBank::new(&spec).expect("bank");
+        let mut worker = DeferredBank::new(&spec).expect("bank");
+        worker.run_on_worker().expect("thread");
+        let mut out = [
+            Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+            Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
+        ];
+        let mut expected = [[f64::NAN; MAX_STEPS + 1]; 2];
+        for (i, bank) in [&mut inline, &mut worker].into_iter().enumerate() {
+            assert!(bank.begin(100, &regs, 1200, 1e-5, true));
+            assert!(
+                !bank.begin(101, &regs, 1200, 1e-5, true),
+                "one fit in flight"
+            );
+            for t in 100..100 + FIT_DELAY {
+                assert!(bank.finish(t, &mut out[i], &mut expected[i]).is_none());
+            }
+            let got = bank.finish(100 + FIT_DELAY, &mut out[i], &mut expected[i]);
+            assert!(matches!(got, Some(Installed::Fit(Some(_)))));
+            assert!(!bank.is_pending());
+        }
+        assert_eq!(out[0], out[1]);
+        assert!(expected[0][20].is_finite() && expected[0][20] == expected[1][20]);
+        assert!(out[0][19].iter().any(|b| *b != 0.0));
+    }
+
+    /// A fit that panics on the worker does not hang the estimator: the install reports
+    /// a failure, the bank is off from then on, and dropping it does not block.
+    #[test]
+    fn a_worker_that_dies_turns_the_bank_off() {
+        let spec = DirectSpec::default_for(0.05, true, 1.0);
+        let regs = record(&spec);
+        let mut bank = DeferredBank::new(&spec).expect("bank");
+        bank.run_on_worker().expect("thread");
+        if let Mode::Worker { shared, .. } = &bank.mode {
+            lock(&shared.slot).panic_next = true;
+        }
+        let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+        let mut expected = [f64::NAN; MAX_STEPS + 1];
+        let mut failed = 0;
+        for round in 0..2u64 {
+            let t = 100 + 1000 * round;
+            if bank.begin(t, &regs, 1200, 1e-5, true) {
+                let got = bank.finish(t + FIT_DELAY, &mut beta, &mut expected);
+                failed += usize::from(matches!(got, Some(Installed::Failed)));
+            }
+        }
+        assert!(bank.is_dead(), "the dead worker was not noticed");
+        assert!(failed >= 1);
+        assert!(
+            !bank.begin(5000, &regs, 1200, 1e-5, true),
+            "no fits once dead"
+        );
+        assert!(
+            beta.iter().all(|row| row.iter().all(|b| *b == 0.0)),
+            "β untouched"
+        );
     }
 }
