@@ -284,11 +284,11 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
     // Limits of the sea in force during the scored window.
     let limit_cfg = plan.change.map_or(cfg, |(to, _)| to);
 
-    // runners[m][c], predictions ring[m][c][slot], scores[m][c][h]
     // The oracle's past: the samples before the first scored origin, and after a change
     // only the new sea's (after its fade).
     let since = plan.change.map_or(0.0, |(_, at)| at + FADE_S);
     let oracle_past = ((plan.first_s - since) / dt).max(1.0) as usize;
+    // runners[m][c], predictions ring[m][c][slot], scores[m][c][h]
     let mut runners = Vec::new();
     for m in models {
         let mut per = Vec::new();

@@ -231,8 +231,6 @@ pub struct DirectEstimator {
     n_family: usize,
     /// The installed fit's expected error variance by horizon (index h).
     family_expected: [f64; MAX_STEPS + 1],
-    /// A new sea since the last fit began: the next one searches the whole grid.
-    family_forget: bool,
     /// The family bank had been rejected (every horizon's weight below FAMILY_REJECTED)
     /// when the fit in flight began.
     family_was_rejected: bool,
@@ -365,7 +363,6 @@ impl DirectEstimator {
             family,
             n_family,
             family_expected: [f64::NAN; MAX_STEPS + 1],
-            family_forget: false,
             family_was_rejected: false,
             beta_family: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             family_ready: false,
@@ -678,8 +675,7 @@ impl DirectEstimator {
             .all(|u| *u < FAMILY_REJECTED);
         let clean = (done - self.clean_from) as usize;
         self.counters.family_fits += 1;
-        bank.begin(self.t, &self.regs, clean, noise, self.family_forget);
-        self.family_forget = false;
+        bank.begin(self.t, &self.regs, clean, noise);
         self.family_was_rejected = rejected;
         // A refit that follows a rejected fit waits twice as long as the last (up to the
         // steady interval): a sea outside the family would otherwise cost a fit every
@@ -750,9 +746,8 @@ impl DirectEstimator {
     /// record of it.
     fn new_sea(&mut self, t: u64) {
         if let Some(bank) = self.family.as_mut() {
-            bank.cancel();
+            bank.forget();
         }
-        self.family_forget = true;
         self.clean_from = t;
         self.family_ready = false;
         self.family_backoff = 1.0;

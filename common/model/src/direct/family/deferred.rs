@@ -127,6 +127,8 @@ pub struct DeferredBank {
     regressors: usize,
     mode: Mode,
     pending: Option<Pending>,
+    /// A new sea since the last fit began: the next one searches the whole grid.
+    forget: bool,
 }
 
 impl DeferredBank {
@@ -159,6 +161,7 @@ impl DeferredBank {
                 panic_next: false,
             })),
             pending: None,
+            forget: false,
         })
     }
 
@@ -233,25 +236,21 @@ impl DeferredBank {
         self.pending.is_some()
     }
 
-    /// Drops the fit in flight (a new sea): it is never installed.
-    pub fn cancel(&mut self) {
+    /// A new sea: the fit in flight is never installed, and the next fit searches the
+    /// whole grid.
+    pub fn forget(&mut self) {
         self.pending = None;
+        self.forget = true;
     }
 
     /// Starts a fit of the newest samples of `regs` (`clean` of them of the current sea)
-    /// at sample `t`, to be installed at t + [`FIT_DELAY`]; `forget`: a new sea since the
-    /// last fit. False (nothing started) while another fit is in flight.
-    pub fn begin(
-        &mut self,
-        t: u64,
-        regs: &Regressors,
-        clean: usize,
-        noise: f64,
-        forget: bool,
-    ) -> bool {
+    /// at sample `t`, to be installed at t + [`FIT_DELAY`]. False (nothing started) while
+    /// another fit is in flight.
+    pub fn begin(&mut self, t: u64, regs: &Regressors, clean: usize, noise: f64) -> bool {
         if self.pending.is_some() {
             return false;
         }
+        let forget = self.forget;
         let fill = |slot: &mut Slot| {
             let len = clean.min(slot.record.len());
             for (k, v) in slot.record[..len].iter_mut().enumerate() {
@@ -272,8 +271,8 @@ impl DeferredBank {
             }
             Mode::Moving | Mode::Dead => return false,
             Mode::Worker { shared, .. } => {
-                // The worker is idle here: the last fit was installed (or cancelled and
-                // long finished: fits are ≥ 10 s apart).
+                // The worker is idle here: the last fit was installed (or dropped by a new sea
+                // and long finished: fits are ≥ 10 s apart).
                 let mut slot = lock(&shared.slot);
                 fill(&mut slot);
                 slot.job = true;
@@ -281,6 +280,7 @@ impl DeferredBank {
                 shared.wake.notify_one();
             }
         }
+        self.forget = false;
         self.pending = Some(Pending { due: t + FIT_DELAY });
         true
     }
@@ -393,11 +393,8 @@ mod tests {
         ];
         let mut expected = [[f64::NAN; MAX_STEPS + 1]; 2];
         for (i, bank) in [&mut inline, &mut worker].into_iter().enumerate() {
-            assert!(bank.begin(100, &regs, 1200, 1e-5, true));
-            assert!(
-                !bank.begin(101, &regs, 1200, 1e-5, true),
-                "one fit in flight"
-            );
+            assert!(bank.begin(100, &regs, 1200, 1e-5));
+            assert!(!bank.begin(101, &regs, 1200, 1e-5), "one fit in flight");
             for t in 100..100 + FIT_DELAY {
                 assert!(bank.finish(t, &mut out[i], &mut expected[i]).is_none());
             }
@@ -426,17 +423,14 @@ mod tests {
         let mut failed = 0;
         for round in 0..2u64 {
             let t = 100 + 1000 * round;
-            if bank.begin(t, &regs, 1200, 1e-5, true) {
+            if bank.begin(t, &regs, 1200, 1e-5) {
                 let got = bank.finish(t + FIT_DELAY, &mut beta, &mut expected);
                 failed += usize::from(matches!(got, Some(Installed::Failed)));
             }
         }
         assert!(bank.is_dead(), "the dead worker was not noticed");
         assert!(failed >= 1);
-        assert!(
-            !bank.begin(5000, &regs, 1200, 1e-5, true),
-            "no fits once dead"
-        );
+        assert!(!bank.begin(5000, &regs, 1200, 1e-5), "no fits once dead");
         assert!(
             beta.iter().all(|row| row.iter().all(|b| *b == 0.0)),
             "β untouched"
