@@ -147,23 +147,24 @@ fn the_seas_own_predictor_scores_its_limit() {
     }
 }
 
-/// `swellcast skill` of a moderate → rough change (Hs 2.5 → 5 m, Tp 8 → 11 s) at 250 s,
-/// scored on the 60–120 s after it (the "within 1.2× in ≤ 60 s"): the direct
-/// rows of `channels` as (channel, horizon, angle/limit, cov95).
-fn adaptation(seed: &str, channels: &str) -> Vec<(String, f64, f64, f64)> {
+/// `swellcast skill` of a moderate → rough change (Hs 2.5 → 5 m, Tp 8 → 11 s) at
+/// `change_at` s, scored on the 60–120 s after it (the "within 1.2× in ≤ 60 s"):
+/// the direct rows of `channels` as (channel, horizon, angle/limit, cov95).
+fn adaptation(change_at: u32, seed: &str, channels: &str) -> Vec<(String, f64, f64, f64)> {
+    let (at, duration) = (change_at.to_string(), (change_at + 120).to_string());
     let v = skill(&[
         "--sea",
         "moderate",
         "--change-to",
         "rough",
         "--change-at",
-        "250",
+        &at,
         "--skip",
         "60",
         "--window",
         "60",
         "--duration",
-        "370",
+        &duration,
         "--horizon",
         "0.5,1.0",
         "--channel",
@@ -187,14 +188,14 @@ fn adaptation(seed: &str, channels: &str) -> Vec<(String, f64, f64, f64)> {
 }
 
 /// Adaptation, seed 1, where the model's own detector sees the change. Measured
-/// (0.5/1.0 s): pitch 1.06/1.14, roll 1.14/1.19, yaw 1.16/1.24, def_bow 1.03/1.05;
+/// (0.5/1.0 s): pitch 1.06/1.12, roll 1.12/1.18, yaw 1.16/1.24, def_bow 1.03/1.04;
 /// without the family bank 1.30/1.57, 1.46/1.80, 1.50/1.61 and 1.10/1.15, def_bow
 /// without the bank's Gaussian members 1.14/1.20, and yaw without the heading's bank
 /// 1.46/1.49 — which these regression bounds reject. The limits may be wide right after
 /// a change (their 20 s memory still holds the first minute's errors), never narrow.
 #[test]
 fn change_of_sea_state_is_followed_within_a_minute() {
-    let rows = adaptation("1", "pitch,roll,yaw,def_bow");
+    let rows = adaptation(250, "1", "pitch,roll,yaw,def_bow");
     assert_eq!(rows.len(), 8);
     for (channel, h, a, c95) in rows {
         let bound = match channel.as_str() {
@@ -213,14 +214,30 @@ fn change_of_sea_state_is_followed_within_a_minute() {
 
 /// Adaptation, seed 5: the model's 3 s/20 s detector misses the change on pitch and the
 /// family bank's own detector (its errors against its fit's expected error) finds it.
-/// Measured 1.11/1.22 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
+/// Measured 1.03/1.05 (0.5/1.0 s); without that detector 1.28/1.55, which the bound
 /// rejects.
 #[test]
 fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {
-    let rows = adaptation("5", "pitch");
+    let rows = adaptation(250, "5", "pitch");
     assert_eq!(rows.len(), 2);
     for (channel, h, a, c95) in rows {
         assert!(a < 1.32, "{channel} at {h} s: angle/limit {a} (bound 1.32)");
+        assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
+    }
+}
+
+/// Adaptation, seed 1, change at 200 s, pitch: the old sea's long bank (the frozen
+/// candidate) kept a Bates–Granger weight of 0.05–0.1 that its errors on the new sea
+/// made expensive, the family bank waited ~4 s for live errors, and it projected onto
+/// 50 s of φ only. Measured 0.99/1.02 (0.5/1.0 s); with only the frozen candidate's cut
+/// 1.06/1.15, with the cut and the primed weighing 1.03/1.12, with none of the three
+/// 1.10/1.28.
+#[test]
+fn the_old_seas_bank_gets_no_weight_in_the_new_sea() {
+    let rows = adaptation(200, "1", "pitch");
+    assert_eq!(rows.len(), 2);
+    for (channel, h, a, c95) in rows {
+        assert!(a < 1.12, "{channel} at {h} s: angle/limit {a} (bound 1.12)");
         assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
     }
 }

@@ -91,6 +91,16 @@ const FAMILY_REJECTED: f64 = 0.05;
 /// error arrives, and its errors tripped the RLS reset.
 const FAMILY_EVIDENCE_S: f64 = 3.0;
 
+/// The frozen candidate is dropped (weight 0) while its out-of-sample mean square error
+/// exceeds FROZEN_CUT × the pair's, and published alone while the pair's exceeds
+/// FROZEN_CUT × its own. Why: the Bates–Granger weight of a much worse member is its
+/// errors' regression on the other's, estimated from 30 s of errors that overlap by the
+/// horizon: at 1 s it scattered by ±0.05–0.1 around 0, and the old sea's bank is many
+/// times worse on the new sea, so a weight of 0.1 cost more than the pair's whole error
+/// (pitch, moderate → rough at 200 s, seed 1, 1.0 s ahead: 1.28 → 1.15× the limit with this cut alone;
+/// pooled pitch 1.099 → 1.078 in the adaptation table).
+const FROZEN_CUT: f64 = 4.0;
+
 /// The family bank's own change detection: its errors at the check horizon, each over
 /// the error variance its fit expects ([`super::family::FamilyBank::expected_error_var`]), averaged over
 /// FAMILY_WATCH_S. Once that ratio has been at most FAMILY_CONSISTENT (the sea is the one
@@ -136,6 +146,22 @@ impl Combination {
             self.weight()
         } else {
             0.0
+        }
+    }
+
+    /// [`Self::weight_after`], but 0 while the first bank's mean square error exceeds
+    /// `cut` × the second's and 1 while the second's exceeds `cut` × the first's (see
+    /// FROZEN_CUT).
+    fn weight_cut(&self, evidence: f64, cut: f64) -> f64 {
+        let w = self.weight_after(evidence);
+        if w == 0.0 {
+            w
+        } else if self.s11.mean > cut * self.s22.mean {
+            0.0
+        } else if self.s22.mean > cut * self.s11.mean {
+            1.0
+        } else {
+            w
         }
     }
 
@@ -613,7 +639,7 @@ impl DirectEstimator {
         let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
         for h in 0..self.steps {
             let w = if frozen {
-                self.combine_frozen[h].weight_after(evidence)
+                self.combine_frozen[h].weight_cut(evidence, FROZEN_CUT)
             } else if short_only {
                 0.0
             } else {
@@ -712,6 +738,9 @@ impl DirectEstimator {
             for c in self.combine_family.iter_mut() {
                 *c = Combination::new(c.s11.alpha);
             }
+            if !self.spec.circular {
+                self.prime_family();
+            }
         }
         self.family_ready = true;
         if let Some(f) = fit {
@@ -723,6 +752,40 @@ impl DirectEstimator {
                 long_weight_1s = self.weight[(self.steps - self.reach).saturating_sub(1)],
                 "family bank refit"
             );
+        }
+    }
+
+    /// Starts a fresh family combination with the errors the new β would have made on
+    /// the origins still in the ring (the last 3.2 s, each horizon whose target has
+    /// arrived), against the short bank's recorded ones.
+    ///
+    /// Why: otherwise the family bank waits FAMILY_EVIDENCE_S plus its horizon for live
+    /// errors before it serves, and after a change of sea state those ~4 s are the short
+    /// bank's, 1.5–2× the limit. The fit saw most of these samples, but with four
+    /// parameters over 50–100 s its in-sample error is nearly the out-of-sample one; a
+    /// fit outside the family scores badly here too. The evidence threshold still holds
+    /// (the ring gives 2.2 s at 1 s ahead). Measured in the adaptation table (with the
+    /// longer projections and FROZEN_CUT): pitch pooled 1.078 → 1.051. Not for a heading:
+    /// its family misses the yaw's share of roll, and the early weight cost it (moderate →
+    /// rough, seed 4 at 250 s, 1.0 s ahead: 1.22 → 1.26×).
+    fn prime_family(&mut self) {
+        let t = self.t;
+        let nf = self.n_family;
+        for age in (1..RING as u64).rev().filter(|a| *a <= t) {
+            let origin = t - age;
+            let o = (origin % RING as u64) as usize;
+            if !self.valid[o] {
+                continue;
+            }
+            for h in 1..=(age as usize).min(self.steps) {
+                let target = ((origin + h as u64) % RING as u64) as usize;
+                if !self.valid[target] {
+                    continue;
+                }
+                let y = self.z[target] - self.z[o];
+                let pf = dot(&self.beta_family[h - 1][..nf], &self.phi[o][..nf]);
+                self.combine_family[h - 1].push(y - pf, y - self.pred_short[o][h - 1]);
+            }
         }
     }
 
@@ -977,5 +1040,54 @@ impl DirectEstimator {
             self.params.sd_rate[i] = sd(r, stencil::noise_gain(tr) * nv);
             self.params.sd_accel[i] = sd(a, stencil::noise_gain(ta) * nv);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Errors e₁ = e₂ + d with d independent of e₂: the Bates–Granger weight of the
+    /// first is −Cov(e₂, d)/Var d, which a short sample leaves away from 0; the cut makes
+    /// it 0 while the first's mean square error is above FROZEN_CUT × the second's, and
+    /// 1 the other way round.
+    #[test]
+    fn a_much_worse_member_gets_no_weight() {
+        // Two deterministic, unrelated uniform(0, 1) sequences (a 64-bit LCG each).
+        let noise = |k: usize, seed: f64| {
+            let mut x = (k as u64).wrapping_mul(2) + seed as u64 * 0x9E37_79B9_7F4A_7C15;
+            for _ in 0..3 {
+                x = x
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+            }
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut c = Combination::new(1.0 / 600.0);
+        for k in 0..200 {
+            let e2 = noise(k, 1.0) - 0.5;
+            // d leans a little against e₂, as a sample's scatter does: w ≈ 0.3/9.
+            let d = 3.0 * (noise(k, 7.0) - 0.5) - 0.3 * e2;
+            c.push(e2 + d, e2);
+        }
+        let w = c.weight_after(0.0);
+        assert!(w > 0.01, "Bates–Granger weight {w}");
+        assert_eq!(c.weight_cut(0.0, FROZEN_CUT), 0.0);
+        let mut swapped = Combination::new(1.0 / 600.0);
+        for k in 0..200 {
+            let e2 = noise(k, 1.0) - 0.5;
+            let d = 3.0 * (noise(k, 7.0) - 0.5);
+            swapped.push(e2, e2 + d);
+        }
+        assert_eq!(swapped.weight_cut(0.0, FROZEN_CUT), 1.0);
+        // Members of similar error keep their Bates–Granger weight.
+        let mut close = Combination::new(1.0 / 600.0);
+        for k in 0..200 {
+            let e2 = noise(k, 1.0) - 0.5;
+            close.push(e2 + 0.3 * (noise(k, 7.0) - 0.5), e2);
+        }
+        assert_eq!(close.weight_cut(0.0, FROZEN_CUT), close.weight_after(0.0));
+        // Without evidence, no weight at all.
+        assert_eq!(Combination::new(0.01).weight_cut(0.5, FROZEN_CUT), 0.0);
     }
 }

@@ -55,7 +55,21 @@ enum Stages {
 
 pub struct FamilyBank {
     stages: Stages,
-    projector: Projector,
+    /// A level channel's stage k projects onto `projectors[k]`, the prefix of φ as long
+    /// as its record (capped at φ's span); a heading's stages all onto `projectors[0]`,
+    /// the `family_s` prefix.
+    ///
+    /// Why the longer prefixes: a 50 s prefix costs the true rough sea 1.05/1.08× the
+    /// limit on the roll at 0.5/1.0 s against 1.02/1.03× for 100 s (known mean, more with
+    /// the mean estimated; docs/research/adaptation, `basis.py`), and from 80 s after a
+    /// change the record is longer than 50 s. Measured in the adaptation table (with the
+    /// primed combination and the frozen candidate's cut, see the estimator): pooled
+    /// pitch 1.099 → 1.051, roll 1.120 → 1.099. Not for a heading: its family misses the
+    /// share of roll that a ship's yaw holds, and the longer prefix fitted that misfit
+    /// more closely (yaw pooled 1.109 → 1.113).
+    projectors: Vec<Projector>,
+    /// The projector of the last fit (its expected error variances).
+    used: usize,
     last: Option<Fit>,
     fits: u32,
 }
@@ -94,9 +108,20 @@ impl FamilyBank {
                     .collect(),
             )
         };
+        let projectors = if layout.level {
+            ds.iter()
+                .map(|dk| {
+                    let record_s = (blocks * dk) as f64 * spec.dt;
+                    Projector::new(spec.prefix_layout(record_s), spec.steps, spec.dt)
+                })
+                .collect()
+        } else {
+            vec![Projector::new(layout, spec.steps, spec.dt)]
+        };
         Some(FamilyBank {
             stages,
-            projector: Projector::new(layout, spec.steps, spec.dt),
+            projectors,
+            used: 0,
             last: None,
             fits: 0,
         })
@@ -118,9 +143,20 @@ impl FamilyBank {
         }
     }
 
-    /// Regressors of φ's prefix that the bank's β covers.
+    /// Regressors of φ's prefix that the bank's β covers (the longest stage's; a
+    /// shorter stage's β is 0 beyond its own prefix).
     pub fn regressors(&self) -> usize {
-        self.projector.regressors()
+        self.projectors
+            .iter()
+            .map(Projector::regressors)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The projector of stage `k` (see `projectors`).
+    fn projector(&mut self, k: usize) -> &mut Projector {
+        let last = self.projectors.len() - 1;
+        &mut self.projectors[k.min(last)]
     }
 
     /// A new sea: the next fit searches the whole grid.
@@ -132,7 +168,7 @@ impl FamilyBank {
     /// The error variance of the last fit's β at horizon h on the measured target, if
     /// the sea is the fitted one ([`Projector::expected_error_var`]).
     pub fn expected_error_var(&self, h: usize) -> f64 {
-        self.projector.expected_error_var(h)
+        self.projectors[self.used].expected_error_var(h)
     }
 
     /// The last fit, if any.
@@ -169,46 +205,57 @@ impl FamilyBank {
             .filter(|_| !self.fits.is_multiple_of(COLD_EVERY))
             .map(|f| f.index);
         self.fits = self.fits.wrapping_add(1);
-        let projected = match &mut self.stages {
+        enum Fitted {
+            Level(Fit),
+            Heading(Fit, f64),
+        }
+        let (k, fitted) = match &mut self.stages {
             Stages::Level(s) => {
-                let Some(stage) = s.iter_mut().rev().find(|f| f.window() <= clean) else {
+                let Some(k) = s.iter().rposition(|f| f.window() <= clean) else {
                     return false;
                 };
-                let Some(fit) = stage.fit(&lag, noise_var, warm) else {
+                let Some(fit) = s[k].fit(&lag, noise_var, warm) else {
                     return false;
                 };
-                let mean = fit.mean + origin;
-                self.projector
-                    .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
-                    .then_some(fit)
+                (k, Fitted::Level(fit))
             }
             Stages::Heading(s) => {
-                let Some(stage) = s.iter_mut().rev().find(|f| f.window() <= clean) else {
+                let Some(k) = s.iter().rposition(|f| f.window() <= clean) else {
                     return false;
                 };
-                let Some(fit) = stage.fit(&lag, noise_var, warm) else {
+                let Some(fit) = s[k].fit(&lag, noise_var, warm) else {
                     return false;
                 };
                 // The mean increment of the block means is the mean turn rate × d.
-                let d = stage.block() as f64;
-                fit.drift
-                    .is_some_and(|drift| {
-                        self.projector.project_heading(
-                            &fit.shape,
-                            fit.scale2,
-                            drift,
-                            noise_var,
-                            fit.mean / d,
-                            fit.mean_var / (d * d),
-                            beta,
-                        )
-                    })
+                (k, Fitted::Heading(fit, s[k].block() as f64))
+            }
+        };
+        let projected = match fitted {
+            Fitted::Level(fit) => {
+                let mean = fit.mean + origin;
+                self.projector(k)
+                    .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
                     .then_some(fit)
             }
+            Fitted::Heading(fit, d) => fit
+                .drift
+                .is_some_and(|drift| {
+                    self.projector(k).project_heading(
+                        &fit.shape,
+                        fit.scale2,
+                        drift,
+                        noise_var,
+                        fit.mean / d,
+                        fit.mean_var / (d * d),
+                        beta,
+                    )
+                })
+                .then_some(fit),
         };
         let Some(fit) = projected else {
             return false;
         };
+        self.used = k.min(self.projectors.len() - 1);
         self.last = Some(fit);
         true
     }

@@ -145,9 +145,7 @@ fn projection_predicts_as_the_exact_projection() {
     let mut bank = bank.expect("a level channel at 20 Hz has a family bank");
     let (x, y) = sea(44_000, 7);
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank
-        .projector
-        .project(&ROLL, SCALE2, NOISE_VAR, 0.0, 0.0, &mut beta));
+    assert!(bank.projectors[0].project(&ROLL, SCALE2, NOISE_VAR, 0.0, 0.0, &mut beta));
     for (h, exact) in EXACT_RMS {
         // The projection's own figure for its error (noise-free target) is basis.py's
         // within the cells' quadrature (measured 2.5 % low at h = 10).
@@ -169,7 +167,7 @@ fn projection_predicts_as_the_exact_projection() {
 fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
     let mut bank = FamilyBank::new(&spec()).expect("family bank");
     let (x, y) = sea(30_000, 11);
-    let mut regs = Regressors::new(*bank.projector.layout());
+    let mut regs = Regressors::new(*bank.projectors[0].layout());
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     let mut ratio2 = [0.0; 2];
     let windows = 6;
@@ -215,9 +213,7 @@ fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
     let mut bank = FamilyBank::new(&spec()).expect("family bank");
     let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, 30_000, 5);
     let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank
-        .projector
-        .project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
+    assert!(bank.projectors[0].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
     let reference: Vec<f64> = [10, 20]
         .iter()
         .map(|h| rms(&exact, &x, &y, *h, 10_000..30_000))
@@ -267,7 +263,7 @@ impl Fits<'_> {
         let windows = 4;
         for wi in 0..windows {
             let end = 2_000 + wi * 2_000;
-            let mut regs = Regressors::new(*bank.projector.layout());
+            let mut regs = Regressors::new(*bank.projectors[0].layout());
             for &v in &self.y[..end] {
                 regs.push(v);
             }
@@ -328,7 +324,7 @@ fn heading_spec() -> DirectSpec {
 fn heading_projection_is_near_the_increment_limit() {
     let mut bank = FamilyBank::new(&heading_spec()).expect("a heading has a family bank");
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank.projector.project_heading(
+    assert!(bank.projectors[0].project_heading(
         &YAW,
         YAW_SCALE2,
         YAW_DRIFT,
@@ -387,7 +383,7 @@ fn a_heading_fit_predicts_near_the_true_members_projection() {
     let mut bank = FamilyBank::new(&spec).expect("family bank");
     let (x, y) = heading_sea(24_000, 3);
     let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank.projector.project_heading(
+    assert!(bank.projectors[0].project_heading(
         &YAW,
         YAW_SCALE2,
         YAW_DRIFT,
