@@ -37,6 +37,18 @@ impl std::error::Error for CliError {}
 
 pub type CliResult = Result<(), CliError>;
 
+/// Writes `text` to stdout. A reader that has gone (`swellcast skill … | head`) is not an
+/// error: what it wanted it has. Why not `print!`: it panics on a closed pipe.
+pub fn emit(text: &str) -> CliResult {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::runtime(format!("stdout: {e}"))),
+    }
+}
+
 /// Logs go to stderr (stdout carries tables and JSON); `RUST_LOG` filters, default `warn`.
 pub fn init_logging() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()

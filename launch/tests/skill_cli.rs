@@ -260,3 +260,34 @@ fn bad_arguments_are_input_errors() {
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
     }
 }
+
+/// A reader that goes away (`swellcast skill … | head`) ends the command quietly: exit 0,
+/// nothing on stderr (it panicked on the closed pipe before).
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_swellcast"))
+        .args([
+            "skill",
+            "--sea",
+            "calm",
+            "--duration",
+            "70",
+            "--skip",
+            "60",
+            "--channel",
+            "roll",
+            "--model",
+            "direct",
+            "--json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run swellcast");
+    // Close the reading end before the command writes anything.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait for swellcast");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "stderr: {err}");
+    assert!(!err.contains("panicked"), "stderr: {err}");
+}

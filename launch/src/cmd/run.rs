@@ -7,7 +7,7 @@ mod monitor;
 mod priority;
 mod supervisor;
 
-use crate::error::{CliError, CliResult};
+use crate::error::{emit, CliError, CliResult};
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -215,7 +215,9 @@ fn supervise(
         "stale": s.stale,
     });
     if args.json {
-        println!("{summary}");
+        if let Err(e) = emit(&format!("{summary}\n")) {
+            tracing::warn!("summary: {e}");
+        }
     } else {
         eprintln!(
             "swellcast run: {} frames in {:.1} s; end-to-end latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs ({} samples); services CPU {:.2} s ({:.2} % of one core); restarts {}",
@@ -233,14 +235,22 @@ fn supervise(
     outcome
 }
 
+/// A status line on stdout. A closed stdout does not stop the pipeline (`emit` ignores
+/// a reader that has gone; other write errors are logged).
 fn print_status(s: &monitor::Status, json: bool) {
-    if json {
+    let line = if json {
         match serde_json::to_string(s) {
-            Ok(j) => println!("{j}"),
-            Err(e) => tracing::warn!("status: {e}"),
+            Ok(j) => j,
+            Err(e) => {
+                tracing::warn!("status: {e}");
+                return;
+            }
         }
     } else {
-        println!("{}", s.line());
+        s.line()
+    };
+    if let Err(e) = emit(&format!("{line}\n")) {
+        tracing::warn!("status: {e}");
     }
 }
 

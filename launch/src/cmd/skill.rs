@@ -13,7 +13,7 @@ mod change;
 mod runner;
 mod score;
 
-use crate::error::{CliError, CliResult};
+use crate::error::{emit, CliError, CliResult};
 use change::{Source, FADE_S};
 use runner::{Runner, Scored, Setup, MODELS};
 use score::{Row, Score};
@@ -141,13 +141,12 @@ pub fn run(args: Args) -> CliResult {
     if args.json {
         let s =
             serde_json::to_string_pretty(&rows).map_err(|e| CliError::runtime(e.to_string()))?;
-        println!("{s}");
+        emit(&format!("{s}\n"))
     } else if args.markdown {
-        print!("{}", markdown(&cfg.name, args.seed, args.duration, &rows));
+        emit(&markdown(&cfg.name, args.seed, args.duration, &rows))
     } else {
-        print!("{}", table(&rows));
+        emit(&table(&rows))
     }
-    Ok(())
 }
 
 fn parse_horizons(s: &str) -> Result<Vec<f64>, CliError> {
