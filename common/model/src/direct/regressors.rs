@@ -30,7 +30,7 @@ use super::{DirectSpec, MAX_REGRESSORS, MAX_SPAN};
 const MAX_SEGMENTS: usize = MAX_REGRESSORS + 3;
 
 /// Where each regressor looks: fixed for a spec, shared by estimator and forecaster.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
     pub level: bool,
     pub dense: usize,

@@ -17,10 +17,12 @@ use super::spectrum::Shape;
 use crate::direct::regressors::Layout;
 use crate::direct::{MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
 use crate::rls::{cholesky, cholesky_solve};
+use std::sync::{Mutex, OnceLock};
 
 /// Frequencies where the spectrum is below this fraction of its peak are skipped.
 const NEGLIGIBLE: f64 = 1e-9;
 
+#[derive(Clone)]
 pub struct Projector {
     layout: Layout,
     /// Regressors 1..n of the prefix (the constant, 0, is set from the mean).
@@ -58,7 +60,33 @@ pub struct Projector {
 
 impl Projector {
     /// For the regressors of `layout` (its whole φ), `steps` horizons at interval `dt`.
+    /// Built once per process for each (layout, steps, dt) and cloned after that: the
+    /// regressors' responses cost ~0.1 s for all of φ (one sin/cos per tap and cell),
+    /// and `swellcast skill` or `predict` run a bank on every channel.
     pub fn new(layout: Layout, steps: usize, dt: f64) -> Self {
+        type Cache = Mutex<Vec<((Layout, usize, u64), Projector)>>;
+        static CACHE: OnceLock<Cache> = OnceLock::new();
+        let key = (layout, steps, dt.to_bits());
+        let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+        if let Some(p) = cache
+            .lock()
+            .ok()
+            .and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, p)| p.clone()))
+        {
+            // A clone's Vec has no spare capacity: `project` must not allocate.
+            let mut p = p;
+            p.active.reserve(p.nu.len());
+            return p;
+        }
+        let p = Self::build(layout, steps, dt);
+        // A poisoned lock only loses the cache.
+        if let Ok(mut c) = cache.lock() {
+            c.push((key, p.clone()));
+        }
+        p
+    }
+
+    fn build(layout: Layout, steps: usize, dt: f64) -> Self {
         let n = layout.count();
         let m = n - 1;
         let edges = if layout.level {
