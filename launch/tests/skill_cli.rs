@@ -187,6 +187,19 @@ fn adaptation(change_at: u32, seed: &str, channels: &str) -> Vec<(String, f64, f
         .collect()
 }
 
+/// Each adaptation row's angle/limit is below its channel's `bound`, and its 95 % limits
+/// cover at least 90 % (they may be wide right after a change, never narrow).
+fn assert_adapted(rows: &[(String, f64, f64, f64)], bound: impl Fn(&str) -> f64) {
+    for (channel, h, a, c95) in rows {
+        let bound = bound(channel);
+        assert!(
+            *a < bound,
+            "{channel} at {h} s: angle/limit {a} (bound {bound})"
+        );
+        assert!(*c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
+    }
+}
+
 /// Adaptation, seed 1, where the model's own detector sees the change. Measured
 /// (0.5/1.0 s): pitch 1.06/1.12, roll 1.12/1.18, yaw 1.16/1.24, def_bow 1.03/1.04;
 /// without the family bank 1.30/1.57, 1.46/1.80, 1.50/1.61 and 1.10/1.15, def_bow
@@ -197,19 +210,12 @@ fn adaptation(change_at: u32, seed: &str, channels: &str) -> Vec<(String, f64, f
 fn change_of_sea_state_is_followed_within_a_minute() {
     let rows = adaptation(250, "1", "pitch,roll,yaw,def_bow");
     assert_eq!(rows.len(), 8);
-    for (channel, h, a, c95) in rows {
-        let bound = match channel.as_str() {
-            "pitch" => 1.2,
-            "roll" => 1.25,
-            "yaw" => 1.32,
-            _ => 1.12,
-        };
-        assert!(
-            a < bound,
-            "{channel} at {h} s: angle/limit {a} (bound {bound})"
-        );
-        assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
-    }
+    assert_adapted(&rows, |channel| match channel {
+        "pitch" => 1.2,
+        "roll" => 1.25,
+        "yaw" => 1.32,
+        _ => 1.12,
+    });
 }
 
 /// Adaptation, seed 5: the model's 3 s/20 s detector misses the change on pitch and the
@@ -220,10 +226,7 @@ fn change_of_sea_state_is_followed_within_a_minute() {
 fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {
     let rows = adaptation(250, "5", "pitch");
     assert_eq!(rows.len(), 2);
-    for (channel, h, a, c95) in rows {
-        assert!(a < 1.32, "{channel} at {h} s: angle/limit {a} (bound 1.32)");
-        assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
-    }
+    assert_adapted(&rows, |_| 1.32);
 }
 
 /// Adaptation, seed 1, change at 200 s, pitch: the old sea's long bank (the frozen
@@ -236,10 +239,7 @@ fn a_change_the_models_detector_misses_is_found_by_the_family_bank() {
 fn the_old_seas_bank_gets_no_weight_in_the_new_sea() {
     let rows = adaptation(200, "1", "pitch");
     assert_eq!(rows.len(), 2);
-    for (channel, h, a, c95) in rows {
-        assert!(a < 1.12, "{channel} at {h} s: angle/limit {a} (bound 1.12)");
-        assert!(c95 >= 0.9, "{channel} at {h} s: cov95 {c95}");
-    }
+    assert_adapted(&rows, |_| 1.12);
 }
 
 #[test]

@@ -97,14 +97,15 @@ const FAMILY_EVIDENCE_S: f64 = 3.0;
 /// errors' regression on the other's, estimated from 30 s of errors that overlap by the
 /// horizon: at 1 s it scattered by ±0.05–0.1 around 0, and the old sea's bank is many
 /// times worse on the new sea, so a weight of 0.1 cost more than the pair's whole error
-/// (pitch, moderate → rough at 200 s, seed 1, 1.0 s ahead: 1.28 → 1.15× the limit with this cut alone;
-/// pooled pitch 1.099 → 1.078 in the adaptation table).
+/// (pitch, moderate → rough at 200 s, seed 1, 1.0 s ahead: 1.28 → 1.15× the limit with
+/// this cut alone; pooled pitch 1.099 → 1.078 in the adaptation table).
 const FROZEN_CUT: f64 = 4.0;
 
 /// The family bank's own change detection: its errors at the check horizon, each over
-/// the error variance its fit expects ([`super::family::FamilyBank::expected_error_var`]), averaged over
-/// FAMILY_WATCH_S. Once that ratio has been at most FAMILY_CONSISTENT (the sea is the one
-/// fitted), a rise above FAMILY_CHANGE_RATIO is a change of sea state. Why: the model's
+/// the error variance its fit expects
+/// ([`super::family::FamilyBank::expected_error_var`]), averaged over FAMILY_WATCH_S.
+/// Once that ratio has been at most FAMILY_CONSISTENT (the sea is the one fitted), a
+/// rise above FAMILY_CHANGE_RATIO is a change of sea state. Why: the model's
 /// own detector compares 3 s of errors with their 20 s mean, and a change whose errors
 /// grow over several seconds never reaches its ratio (moderate → rough at 200 s: pitch
 /// not detected, 1.17/1.31× the limit a minute later, docs/skill.md); the fit's expected

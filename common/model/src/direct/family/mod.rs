@@ -153,10 +153,9 @@ impl FamilyBank {
             .unwrap_or(0)
     }
 
-    /// The projector of stage `k` (see `projectors`).
-    fn projector(&mut self, k: usize) -> &mut Projector {
-        let last = self.projectors.len() - 1;
-        &mut self.projectors[k.min(last)]
+    /// The index in `projectors` of stage `k`'s projector.
+    fn projector_of(&self, k: usize) -> usize {
+        k.min(self.projectors.len() - 1)
     }
 
     /// A new sea: the next fit searches the whole grid.
@@ -230,17 +229,19 @@ impl FamilyBank {
                 (k, Fitted::Heading(fit, s[k].block() as f64))
             }
         };
+        let p = self.projector_of(k);
+        let projector = &mut self.projectors[p];
         let projected = match fitted {
             Fitted::Level(fit) => {
                 let mean = fit.mean + origin;
-                self.projector(k)
+                projector
                     .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
                     .then_some(fit)
             }
             Fitted::Heading(fit, d) => fit
                 .drift
                 .is_some_and(|drift| {
-                    self.projector(k).project_heading(
+                    projector.project_heading(
                         &fit.shape,
                         fit.scale2,
                         drift,
@@ -255,7 +256,7 @@ impl FamilyBank {
         let Some(fit) = projected else {
             return false;
         };
-        self.used = k.min(self.projectors.len() - 1);
+        self.used = p;
         self.last = Some(fit);
         true
     }
