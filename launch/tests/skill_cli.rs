@@ -201,10 +201,11 @@ fn assert_adapted(rows: &[(String, f64, f64, f64)], bound: impl Fn(&str) -> f64)
 }
 
 /// Adaptation, seed 1, where the model's own detector sees the change. Measured
-/// (0.5/1.0 s): pitch 1.06/1.12, roll 1.12/1.18, yaw 1.16/1.24, def_bow 1.03/1.04;
+/// (0.5/1.0 s): pitch 1.06/1.12, roll 1.12/1.18, yaw 1.12/1.18, def_bow 1.03/1.04;
 /// without the family bank 1.30/1.57, 1.46/1.80, 1.50/1.61 and 1.10/1.15, def_bow
-/// without the bank's Gaussian members 1.14/1.20, and yaw without the heading's bank
-/// 1.46/1.49 — which these regression bounds reject. The limits may be wide right after
+/// without the bank's Gaussian members 1.14/1.20, yaw without the heading's bank
+/// 1.46/1.49 and without its share of roll 1.16/1.24 — which these regression bounds
+/// reject. The limits may be wide right after
 /// a change (their 20 s memory still holds the first minute's errors), never narrow.
 #[test]
 fn change_of_sea_state_is_followed_within_a_minute() {
@@ -213,7 +214,7 @@ fn change_of_sea_state_is_followed_within_a_minute() {
     assert_adapted(&rows, |channel| match channel {
         "pitch" => 1.2,
         "roll" => 1.25,
-        "yaw" => 1.32,
+        "yaw" => 1.22,
         _ => 1.12,
     });
 }

@@ -739,9 +739,7 @@ impl DirectEstimator {
             for c in self.combine_family.iter_mut() {
                 *c = Combination::new(c.s11.alpha);
             }
-            if !self.spec.circular {
-                self.prime_family();
-            }
+            self.prime_family();
         }
         self.family_ready = true;
         if let Some(f) = fit {
@@ -766,9 +764,10 @@ impl DirectEstimator {
     /// parameters over 50–100 s its in-sample error is nearly the out-of-sample one; a
     /// fit outside the family scores badly here too. The evidence threshold still holds
     /// (the ring gives 2.2 s at 1 s ahead). Measured in the adaptation table (with the
-    /// longer projections and FROZEN_CUT): pitch pooled 1.078 → 1.051. Not for a heading:
-    /// its family misses the yaw's share of roll, and the early weight cost it (moderate →
-    /// rough, seed 4 at 250 s, 1.0 s ahead: 1.22 → 1.26×).
+    /// longer projections and FROZEN_CUT): pitch pooled 1.078 → 1.051; for the yaw, once
+    /// its family held the share of roll ([`super::family::heading::Share`]), 21 → 23 of
+    /// 24 ratios within 1.2× (with an earlier form of the share's search; before the
+    /// share, the early weight cost the yaw).
     fn prime_family(&mut self) {
         let t = self.t;
         let nf = self.n_family;

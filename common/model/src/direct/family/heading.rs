@@ -16,7 +16,7 @@ use super::likelihood::block_correlation_stages;
 use super::likelihood::{
     block_correlations, block_mean, climb, gls_loglik, keep, spread, Fit, Tables,
 };
-use super::spectrum::{self, GRID_LEN};
+use super::spectrum::{self, GRID_LEN, RESPONSE_LEN};
 use std::sync::Arc;
 
 /// α_u of the turn rate's correlation e^{−α_u τ²}: 0.0005–0.008 s⁻² (correlation times
@@ -26,6 +26,23 @@ pub const DRIFT_ALPHA_AXIS: (f64, f64, usize) = (0.0005, 2.0, 5);
 pub const DRIFT_RATIO_AXIS: (f64, f64, usize) = (1e-4, 2.0, 16);
 /// Shapes × drifts.
 pub const HEADING_LEN: usize = GRID_LEN * DRIFT_ALPHA_AXIS.2 * DRIFT_RATIO_AXIS.2;
+/// κ = Var x₂/Var x₁ of a share ([`Share`]): 0.02 … 1.3.
+pub const SHARE_AXIS: (f64, f64, usize) = (0.02, 2.0, 7);
+/// A share must raise the log-likelihood by this much to be kept (three more parameters:
+/// Akaike's 1 per parameter, a little more so that noise does not add one).
+const SHARE_GAIN: f64 = 4.0;
+
+/// A second component of a heading's wave part, a member of the response sub-grid at
+/// κ = Var x₂/Var x₁: the share of roll that a ship's yaw holds (the presets mix 5 % of
+/// the roll into the yaw). Why: without it the family's one shape straddles the yaw's
+/// own peak and the roll's, and the bank's β alone was at 1.21× the limit pooled after a
+/// moderate → rough change (1.08× on the same seas simulated without the share; the adaptation
+/// table's 12 runs, docs/skill.md, *Adaptation*).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Share {
+    pub shape: spectrum::Shape,
+    pub ratio: f64,
+}
 
 /// The turn rate of a heading's member: correlation ratio · e^{−ατ²} relative to the wave
 /// part's variance.
@@ -51,6 +68,53 @@ pub fn unindex(i: usize) -> (usize, usize, usize) {
 
 pub fn index(shape: usize, ka: usize, kr: usize) -> usize {
     (kr * DRIFT_ALPHA_AXIS.2 + ka) * GRID_LEN + shape
+}
+
+/// A member: a heading grid index and, if any, its share's (response shape, κ index).
+fn member(single: usize, share: Option<(usize, usize)>) -> usize {
+    match share {
+        None => single,
+        Some((shape2, kk)) => single + HEADING_LEN * (1 + kk * RESPONSE_LEN + shape2),
+    }
+}
+
+/// The heading grid index and the share of member index `m` ([`member`]).
+fn unmember(m: usize) -> (usize, Option<(usize, usize)>) {
+    let (single, rest) = (m % HEADING_LEN, m / HEADING_LEN);
+    if rest == 0 {
+        return (single, None);
+    }
+    let r = rest - 1;
+    (single, Some((r % RESPONSE_LEN, r / RESPONSE_LEN)))
+}
+
+/// Whether `m` is a member index ([`member`]) of the grid.
+fn in_grid(m: usize) -> bool {
+    let (_, share) = unmember(m);
+    share.is_none_or(|(_, kk)| kk < SHARE_AXIS.2)
+}
+
+/// Calls `f` with the neighbours of member `m`: its heading index's ([`neighbours`]),
+/// then its share's ([`share_neighbours`]).
+fn member_neighbours(m: usize, f: &mut dyn FnMut(usize)) {
+    let (single, share) = unmember(m);
+    neighbours(single, &mut |j| f(member(j, share)));
+    share_neighbours(m, f);
+}
+
+/// Calls `f` with the neighbours of member `m` along its share's axes: the shape's (axes
+/// only) and κ.
+fn share_neighbours(m: usize, f: &mut dyn FnMut(usize)) {
+    let (single, share) = unmember(m);
+    if let Some((shape2, kk)) = share {
+        spectrum::for_each_neighbour(shape2, true, |s2| f(member(single, Some((s2, kk)))));
+        if kk > 0 {
+            f(member(single, Some((shape2, kk - 1))));
+        }
+        if kk + 1 < SHARE_AXIS.2 {
+            f(member(single, Some((shape2, kk + 1))));
+        }
+    }
 }
 
 /// The drift of heading grid index `i`.
@@ -114,7 +178,7 @@ fn drift_correlations(dt: f64, d: usize, blocks: usize) -> Vec<f64> {
 /// A fixed-size memo of one fit's evaluations (open addressing on the grid index; no
 /// allocation per fit).
 struct Memo {
-    keys: Vec<u32>,
+    keys: Vec<u64>,
     vals: Vec<(f64, f64, f64, f64)>,
 }
 
@@ -122,19 +186,19 @@ impl Memo {
     const SIZE: usize = 8192;
     fn new() -> Self {
         Memo {
-            keys: vec![u32::MAX; Self::SIZE],
+            keys: vec![u64::MAX; Self::SIZE],
             vals: vec![(0.0, 0.0, 0.0, 0.0); Self::SIZE],
         }
     }
     fn clear(&mut self) {
-        self.keys.fill(u32::MAX);
+        self.keys.fill(u64::MAX);
     }
     fn slot(&self, i: usize) -> (usize, bool) {
         let mut h = (i.wrapping_mul(0x9E37_79B9)) % Self::SIZE;
         for _ in 0..Self::SIZE {
             match self.keys[h] {
-                k if k == i as u32 => return (h, true),
-                u32::MAX => return (h, false),
+                k if k == i as u64 => return (h, true),
+                u64::MAX => return (h, false),
                 _ => h = (h + 1) % Self::SIZE,
             }
         }
@@ -211,8 +275,12 @@ impl IncrementFit {
         let var = spread(&self.y, block_noise)?;
         self.memo.clear();
         let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
-        if let Some(i) = warm.filter(|i| *i < HEADING_LEN) {
-            best[0] = (self.evaluate(i, var, block_noise).0, i);
+        let warm = warm.filter(|m| in_grid(*m));
+        if let Some(m) = warm {
+            best[0] = (
+                self.evaluate(m % HEADING_LEN, var, block_noise).0,
+                m % HEADING_LEN,
+            );
         } else {
             spectrum::for_each_coarse(|i| {
                 for kr in (1..DRIFT_RATIO_AXIS.2).step_by(4) {
@@ -221,26 +289,77 @@ impl IncrementFit {
                 }
             });
         }
-        let top = climb(
+        let single = climb(
             self,
             &best,
             |fit, j| fit.evaluate(j, var, block_noise).0,
             neighbours,
         );
-        if !top.0.is_finite() {
+        if !single.0.is_finite() {
             return None;
         }
+        let top = self.add_share(single, warm, var, block_noise);
         let (loglik, scale2, mean, mean_var) = self.evaluate(top.1, var, block_noise);
-        let (shape, _, _) = unindex(top.1);
+        let (i, share) = unmember(top.1);
+        let (shape, _, _) = unindex(i);
         Some(Fit {
             index: top.1,
             shape: spectrum::grid_shape(shape),
-            drift: Some(drift(top.1)),
+            drift: Some(drift(i)),
+            share: share.map(|(shape2, kk)| Share {
+                shape: spectrum::grid_shape(shape2),
+                ratio: spectrum::axis(SHARE_AXIS, kk),
+            }),
             scale2,
             mean,
             mean_var,
             loglik,
         })
+    }
+
+    /// The best member with a share that climbs from the single-shape fit `single`, if
+    /// it beats `single` by SHARE_GAIN; else `single`. The climb starts from the warm
+    /// start's share if it had one, else from the best two of a coarse pass over the
+    /// response shapes (every 4th Tp, 3rd Tn and 3rd ζ: 147) at the middle κ; it moves
+    /// the share first, then everything.
+    ///
+    /// Why a warm fit without a share searches too: the first fit after a change of sea
+    /// state (50 s of record) often finds none, and the later, longer fits that climbed
+    /// from it stayed without (the adaptation table's yaw: 21 of 24 ratios within 1.2× with
+    /// only cold fits searching, 24 with every fit that has no share; docs/skill.md).
+    fn add_share(
+        &mut self,
+        single: (f64, usize),
+        warm: Option<usize>,
+        var: f64,
+        block_noise: f64,
+    ) -> (f64, usize) {
+        let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
+        if let Some((_, Some(share))) = warm.map(unmember) {
+            let m = member(single.1, Some(share));
+            keep(&mut best, self.evaluate(m, var, block_noise).0, m);
+        } else {
+            let kk = SHARE_AXIS.2 / 2;
+            for kz in (0..spectrum::ZETA_AXIS.2).step_by(3) {
+                for kn in (0..spectrum::TN_AXIS.2).step_by(3) {
+                    for kp in (1..spectrum::TP_AXIS.2).step_by(4) {
+                        let m = member(single.1, Some((spectrum::index(kp, kn, kz), kk)));
+                        keep(&mut best, self.profile(m, var, block_noise, false).0, m);
+                    }
+                }
+            }
+        }
+        best[2].0 = f64::NEG_INFINITY;
+        best[3].0 = f64::NEG_INFINITY;
+        let eval = |fit: &mut Self, m: usize| fit.evaluate(m, var, block_noise).0;
+        let share = climb(self, &best, eval, share_neighbours);
+        let none = (f64::NEG_INFINITY, 0);
+        let top = climb(self, &[share, none, none, none], eval, member_neighbours);
+        if top.0.is_finite() && top.0 > single.0 + SHARE_GAIN {
+            top
+        } else {
+            single
+        }
     }
 
     fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
@@ -250,7 +369,7 @@ impl IncrementFit {
         }
         let v = self.profile(i, var, block_noise, true);
         if slot != usize::MAX {
-            self.memo.keys[slot] = i as u32;
+            self.memo.keys[slot] = i as u64;
             self.memo.vals[slot] = v;
         }
         v
@@ -266,13 +385,21 @@ impl IncrementFit {
         update: bool,
     ) -> (f64, f64, f64, f64) {
         let bad = (f64::NEG_INFINITY, 0.0, 0.0, 0.0);
-        let (shape, ka, _) = unindex(i);
-        let (nb, rho) = (self.blocks, drift(i).ratio);
+        let (single, share) = unmember(i);
+        let (shape, ka, _) = unindex(single);
+        let (nb, rho) = (self.blocks, drift(single).ratio);
         let vx = self.var[shape];
         if !(vx.is_finite() && vx > 0.0) {
             return bad;
         }
-        let r0 = self.corr[shape * nb] / vx + rho * self.drift[ka * nb];
+        let mut r0 = self.corr[shape * nb] / vx + rho * self.drift[ka * nb];
+        if let Some((shape2, kk)) = share {
+            let v2 = self.var[shape2];
+            if !(v2.is_finite() && v2 > 0.0) {
+                return bad;
+            }
+            r0 += spectrum::axis(SHARE_AXIS, kk) * self.corr[shape2 * nb] / v2;
+        }
         if !(r0.is_finite() && r0 > 0.0) {
             return bad;
         }
@@ -295,16 +422,25 @@ impl IncrementFit {
         }
     }
 
-    /// γ(k) = c·(r_x(k)/Var x + ρ r_u(k)) plus the block noise's increments (an MA(1):
-    /// 2σ²/d at lag 0, −σ²/d at lag 1), then [`gls_loglik`].
+    /// γ(k) = c·(r_x(k)/Var x + κ r_x₂(k)/Var x₂ + ρ r_u(k)) (κ = 0 without a share) plus
+    /// the block noise's increments (an MA(1): 2σ²/d at lag 0, −σ²/d at lag 1), then
+    /// [`gls_loglik`].
     fn loglik(&mut self, i: usize, c: f64, block_noise: f64) -> (f64, f64, f64, f64) {
-        let (shape, ka, _) = unindex(i);
-        let (nb, rho) = (self.blocks, drift(i).ratio);
+        let (single, share) = unmember(i);
+        let (shape, ka, _) = unindex(single);
+        let (nb, rho) = (self.blocks, drift(single).ratio);
         let vx = self.var[shape];
         let rx = &self.corr[shape * nb..(shape + 1) * nb];
         let ru = &self.drift[ka * nb..(ka + 1) * nb];
         for ((g, x), u) in self.gamma.iter_mut().zip(rx).zip(ru) {
             *g = c * (x / vx + rho * u);
+        }
+        if let Some((shape2, kk)) = share {
+            let k2 = c * spectrum::axis(SHARE_AXIS, kk) / self.var[shape2];
+            let r2 = &self.corr[shape2 * nb..(shape2 + 1) * nb];
+            for (g, x) in self.gamma.iter_mut().zip(r2) {
+                *g += k2 * x;
+            }
         }
         self.gamma[0] += 2.0 * block_noise;
         if self.gamma.len() > 1 {

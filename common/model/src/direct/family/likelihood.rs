@@ -147,6 +147,8 @@ pub struct Fit {
     pub shape: Shape,
     /// A heading's turn rate ([`super::heading`]); None for a level channel.
     pub drift: Option<super::heading::Drift>,
+    /// A heading's second wave component, if the fit found one ([`super::heading`]).
+    pub share: Option<super::heading::Share>,
     pub scale2: f64,
     /// GLS mean of the record (in the units of the samples given to [`BlockFit::fit`]).
     pub mean: f64,
@@ -235,6 +237,7 @@ impl BlockFit {
             index: top.1,
             shape: spectrum::grid_shape(top.1),
             drift: None,
+            share: None,
             scale2,
             mean,
             mean_var,

@@ -64,9 +64,10 @@ pub struct FamilyBank {
     /// the mean estimated; docs/research/adaptation, `basis.py`), and from 80 s after a
     /// change the record is longer than 50 s. Measured in the adaptation table (with the
     /// primed combination and the frozen candidate's cut, see the estimator): pooled
-    /// pitch 1.099 → 1.051, roll 1.120 → 1.099. Not for a heading: its family misses the
-    /// share of roll that a ship's yaw holds, and the longer prefix fitted that misfit
-    /// more closely (yaw pooled 1.109 → 1.113).
+    /// pitch 1.099 → 1.051, roll 1.120 → 1.099. Not for a heading: before its family held
+    /// the yaw's share of roll the longer prefix fitted that misfit more closely (yaw
+    /// pooled 1.109 → 1.113), and with the share it gained nothing (1.090 → 1.088, one
+    /// more ratio above 1.2×) at more cost.
     projectors: Vec<Projector>,
     /// The projector of the last fit (its expected error variances).
     used: usize,
@@ -243,6 +244,7 @@ impl FamilyBank {
                 .is_some_and(|drift| {
                     projector.project_heading(
                         &fit.shape,
+                        fit.share,
                         fit.scale2,
                         drift,
                         noise_var,

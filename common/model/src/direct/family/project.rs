@@ -12,7 +12,7 @@
 //! is exact. Everything sized at construction: `project` does not allocate.
 
 use super::cells;
-use super::heading::Drift;
+use super::heading::{Drift, Share};
 use super::spectrum::Shape;
 use crate::direct::regressors::Layout;
 use crate::direct::{MAX_REGRESSORS, MAX_SPAN, MAX_STEPS};
@@ -41,8 +41,9 @@ pub struct Projector {
     /// response to a unit ramp, for a heading's mean turn rate).
     tap0: Vec<f64>,
     ramp: Vec<f64>,
-    /// Scratch: a heading's drift power per cell.
+    /// Scratch: a heading's drift power and its share's power per cell.
     drift_power: Vec<f64>,
+    share_power: Vec<f64>,
     /// cos / sin(ν_q h dt), h = 1..steps: [(h − 1)·Q + q].
     cos_h: Vec<f64>,
     sin_h: Vec<f64>,
@@ -151,6 +152,7 @@ impl Projector {
             tap0,
             ramp,
             drift_power: vec![0.0; q],
+            share_power: vec![0.0; q],
             cos_h,
             sin_h,
             density: vec![0.0; q],
@@ -303,7 +305,8 @@ impl Projector {
     }
 
     /// β_h of a heading (φ without a level; every regressor a difference, Σ_k f_i[k] =
-    /// 0) for the member `scale2 · (shape/Var shape + ρ S_u/ω²)` ([`super::heading`]) with
+    /// 0) for the member `scale2 · (shape/Var shape + κ shape₂/Var shape₂ + ρ S_u/ω²)`
+    /// ([`super::heading`]; κ = 0 without a share) with
     /// white noise `noise_var`, mean turn rate `rate` per sample, uncertain by `rate_var`.
     /// The target z_{t+h} − z_t is itself a difference: its cross-covariance with φ_i is
     /// ∫ S Re((e^{iνh·dt} − 1) F_i*) dν − σ² f_i[0]. The rate's error δ moves φ_i by
@@ -315,6 +318,7 @@ impl Projector {
     pub fn project_heading(
         &mut self,
         shape: &Shape,
+        share: Option<Share>,
         scale2: f64,
         drift: Drift,
         noise_var: f64,
@@ -331,6 +335,17 @@ impl Projector {
         let vx: f64 = self.density.iter().sum();
         if !(vx.is_finite() && vx > 0.0) {
             return false;
+        }
+        if let Some(share) = share {
+            cells::integrate(&share.shape, &self.edges, &mut self.share_power);
+            let v2: f64 = self.share_power.iter().sum();
+            if !(v2.is_finite() && v2 > 0.0) {
+                return false;
+            }
+            let k2 = share.ratio * vx / v2;
+            for (d, p) in self.density.iter_mut().zip(&self.share_power) {
+                *d += k2 * p;
+            }
         }
         let f = |w: f64| Drift::rate_density(drift.alpha, w) / (w * w);
         let (mut peak_x, mut peak_u) = (0.0f64, 0.0f64);

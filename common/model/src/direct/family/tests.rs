@@ -277,8 +277,8 @@ impl Fits<'_> {
                 let r = rms_with(self.spec, &beta, self.x, self.y, *h, self.range.clone())
                     / self.reference[k];
                 eprintln!(
-                    "record {clean}, window {wi}: {:?} {:?} h = {h}: {r:.3}",
-                    fit.shape, fit.drift
+                    "record {clean}, window {wi}: {:?} {:?} {:?} h = {h}: {r:.3}",
+                    fit.shape, fit.drift, fit.share
                 );
                 ratio2[k] += r * r / windows as f64;
             }
@@ -326,6 +326,7 @@ fn heading_projection_is_near_the_increment_limit() {
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     assert!(bank.projectors[0].project_heading(
         &YAW,
+        None,
         YAW_SCALE2,
         YAW_DRIFT,
         YAW_NOISE_VAR,
@@ -385,6 +386,7 @@ fn a_heading_fit_predicts_near_the_true_members_projection() {
     let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     assert!(bank.projectors[0].project_heading(
         &YAW,
+        None,
         YAW_SCALE2,
         YAW_DRIFT,
         YAW_NOISE_VAR,
@@ -415,4 +417,68 @@ fn a_heading_fit_predicts_near_the_true_members_projection() {
         };
         fits.assert_pooled(&mut bank, clean, bound, |_, _| {});
     }
+}
+
+/// The yaw's share of roll (`heading::Share`): the same yaw with a roll-like response
+/// member of a quarter of its wave part's variance added. Its fits find a share, and
+/// predict near the true two-component member's projection, which the one-shape member
+/// without the share cannot.
+#[test]
+fn a_heading_fit_finds_the_yaws_share_of_roll() {
+    let spec = heading_spec();
+    let mut bank = FamilyBank::new(&spec).expect("family bank");
+    let n = 24_000;
+    let (mut x, mut y) = heading_sea(n, 5);
+    let kappa = 0.25;
+    let dw = 1e-4;
+    let v2: f64 = (1..40_000).map(|k| ROLL.density(k as f64 * dw) * dw).sum();
+    let (roll, _) = sea_of(&ROLL, kappa * YAW_SCALE2 / v2, 0.0, 0.1, n, 6);
+    for ((x, y), r) in x.iter_mut().zip(y.iter_mut()).zip(&roll) {
+        *x += r;
+        *y += r;
+    }
+    let share = heading::Share {
+        shape: ROLL,
+        ratio: kappa,
+    };
+    let range = 4_000..24_000;
+    let score = |share: Option<heading::Share>, bank: &mut FamilyBank| -> Vec<f64> {
+        let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+        assert!(bank.projectors[0].project_heading(
+            &YAW,
+            share,
+            YAW_SCALE2,
+            YAW_DRIFT,
+            YAW_NOISE_VAR,
+            0.0,
+            0.0,
+            &mut beta
+        ));
+        [10, 20]
+            .iter()
+            .map(|h| rms_with(&spec, &beta, &x, &y, *h, range.clone()))
+            .collect()
+    };
+    let reference = score(Some(share), &mut bank);
+    let without = score(None, &mut bank);
+    for (k, (w, r)) in without.iter().zip(&reference).enumerate() {
+        eprintln!(
+            "horizon {k}: without the share {:.3}x the true member",
+            w / r
+        );
+        assert!(w / r > 1.05, "horizon {k}: the share should matter here");
+    }
+    let fits = Fits {
+        spec: &spec,
+        x: &x,
+        y: &y,
+        noise_var: YAW_NOISE_VAR,
+        range,
+        reference: &reference,
+    };
+    let record = 2 * bank.window();
+    fits.assert_pooled(&mut bank, record, 1.08, |fit, wi| {
+        let share = fit.share.expect("the fit finds the share");
+        eprintln!("window {wi}: share {share:?}");
+    });
 }
