@@ -145,7 +145,9 @@ impl Status {
                 c.angle,
                 c.predicted,
                 1.96 * c.sd,
-                c.horizon_s,
+                // A horizon is a whole number of samples (12 × 0.05 s prints as
+                // 0.6000000000000001 s): to the microsecond.
+                (c.horizon_s * 1e6).round() / 1e6,
                 c.sigma_a,
                 c.reliable_s,
             ));
@@ -186,5 +188,25 @@ mod tests {
         assert!(line.contains("| roll 1.250 (warming up)"), "{line}");
         assert!(line.contains("| pitch 1.250→1.500±0.020@0.5s"), "{line}");
         assert!(!line.contains("inf"), "{line}");
+    }
+
+    #[test]
+    fn a_horizon_of_whole_samples_prints_short() {
+        let s = Status {
+            channels: vec![ChannelStatus {
+                name: "roll".into(),
+                model: "direct",
+                angle: 1.0,
+                horizon_s: 12.0 * 0.05,
+                predicted: 1.0,
+                sd: 0.01,
+                sigma_a: 0.002,
+                reliable_s: 1.0,
+                warming_up: false,
+            }],
+            ..Default::default()
+        };
+        let line = s.line();
+        assert!(line.contains("@0.6s"), "{line}");
     }
 }
