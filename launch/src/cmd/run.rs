@@ -111,6 +111,10 @@ fn supervise(
     sup: &mut supervisor::Supervisor,
     stop: &AtomicBool,
 ) -> CliResult {
+    // Children reaped before this process started the services count in its children's
+    // CPU too: `launch/swellcast` runs `cargo build` and then execs this binary in the
+    // same process, and a rebuild's ~30 s of compiling showed as the services' CPU.
+    let cpu_before = supervisor::cpu_seconds();
     let node =
         plain_node(&plan.prefix, "launcher").map_err(|e| CliError::runtime(e.to_string()))?;
     // The monitor joins before any service starts; the start gate counts it.
@@ -199,7 +203,9 @@ fn supervise(
         mon.on_prediction(&p);
     }
     let s = mon.status(wall, 0.0, sup.restarts);
-    let cpu = supervisor::cpu_seconds();
+    let cpu = supervisor::cpu_seconds()
+        .zip(cpu_before)
+        .map(|(now, before)| (now.0 - before.0, now.1 - before.1));
     let summary = serde_json::json!({
         "summary": true,
         "wall_s": wall,
