@@ -36,8 +36,8 @@ const SHARE_GAIN: f64 = 4.0;
 /// κ = Var x₂/Var x₁: the share of roll that a ship's yaw holds (the presets mix 5 % of
 /// the roll into the yaw). Why: without it the family's one shape straddles the yaw's
 /// own peak and the roll's, and the bank's β alone was at 1.21× the limit pooled after a
-/// moderate → rough change (1.08× on the same seas simulated without the share; the adaptation
-/// table's 12 runs, docs/skill.md, *Adaptation*).
+/// moderate → rough change (1.08× on the same seas simulated without the share; the
+/// adaptation table's 12 runs, docs/skill.md, *Adaptation*).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Share {
     pub shape: spectrum::Shape,
@@ -69,6 +69,11 @@ pub fn unindex(i: usize) -> (usize, usize, usize) {
 pub fn index(shape: usize, ka: usize, kr: usize) -> usize {
     (kr * DRIFT_ALPHA_AXIS.2 + ka) * GRID_LEN + shape
 }
+
+/// Member indices ([`member`]) fit in a usize.
+const _: () = assert!(
+    (HEADING_LEN as u128) * (1 + SHARE_AXIS.2 as u128 * RESPONSE_LEN as u128) <= usize::MAX as u128
+);
 
 /// A member: a heading grid index and, if any, its share's (response shape, κ index).
 fn member(single: usize, share: Option<(usize, usize)>) -> usize {
