@@ -318,15 +318,16 @@ fn heading_spec() -> DirectSpec {
     }
 }
 
-/// The heading projection of the true member predicts near the heading's limit (its own
-/// figure for its error; the 50 s prefix of φ costs a little).
-#[test]
-fn heading_projection_is_near_the_increment_limit() {
-    let mut bank = FamilyBank::new(&heading_spec()).expect("a heading has a family bank");
+/// β of the true yaw member (YAW with YAW_DRIFT and YAW_NOISE_VAR, known rate 0), with
+/// `share` added to its wave part, projected onto the bank's 50 s prefix.
+fn project_yaw(
+    bank: &mut FamilyBank,
+    share: Option<heading::Share>,
+) -> Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]> {
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     assert!(bank.projectors[0].project_heading(
         &YAW,
-        None,
+        share,
         YAW_SCALE2,
         YAW_DRIFT,
         YAW_NOISE_VAR,
@@ -334,6 +335,15 @@ fn heading_projection_is_near_the_increment_limit() {
         0.0,
         &mut beta
     ));
+    beta
+}
+
+/// The heading projection of the true member predicts near the heading's limit (its own
+/// figure for its error; the 50 s prefix of φ costs a little).
+#[test]
+fn heading_projection_is_near_the_increment_limit() {
+    let mut bank = FamilyBank::new(&heading_spec()).expect("a heading has a family bank");
+    project_yaw(&mut bank, None);
     for (h, limit) in YAW_LIMIT {
         let own = (bank.expected_error_var(h) - YAW_NOISE_VAR).sqrt();
         eprintln!("h = {h}: own {own} limit {limit} ratio {}", own / limit);
@@ -383,17 +393,7 @@ fn a_heading_fit_predicts_near_the_true_members_projection() {
     let spec = heading_spec();
     let mut bank = FamilyBank::new(&spec).expect("family bank");
     let (x, y) = heading_sea(24_000, 3);
-    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank.projectors[0].project_heading(
-        &YAW,
-        None,
-        YAW_SCALE2,
-        YAW_DRIFT,
-        YAW_NOISE_VAR,
-        0.0,
-        0.0,
-        &mut exact
-    ));
+    let exact = project_yaw(&mut bank, None);
     let range = 4_000..24_000;
     let reference: Vec<f64> = [10, 20]
         .iter()
@@ -443,17 +443,7 @@ fn a_heading_fit_finds_the_yaws_share_of_roll() {
     };
     let range = 4_000..24_000;
     let score = |share: Option<heading::Share>, bank: &mut FamilyBank| -> Vec<f64> {
-        let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-        assert!(bank.projectors[0].project_heading(
-            &YAW,
-            share,
-            YAW_SCALE2,
-            YAW_DRIFT,
-            YAW_NOISE_VAR,
-            0.0,
-            0.0,
-            &mut beta
-        ));
+        let beta = project_yaw(bank, share);
         [10, 20]
             .iter()
             .map(|h| rms_with(&spec, &beta, &x, &y, *h, range.clone()))
