@@ -49,7 +49,10 @@ pub struct Projector {
     sin_h: Vec<f64>,
     // scratch
     density: Vec<f64>,
+    /// The cells above NEGLIGIBLE: `active[..n_active]` (sized for every cell, so a
+    /// projection never grows it, in a clone too).
     active: Vec<usize>,
+    n_active: usize,
     gram: Vec<f64>,
     chol: Vec<f64>,
     rhs: Vec<f64>,
@@ -74,9 +77,6 @@ impl Projector {
             .ok()
             .and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, p)| p.clone()))
         {
-            // A clone's Vec has no spare capacity: `project` must not allocate.
-            let mut p = p;
-            p.active.reserve(p.nu.len());
             return p;
         }
         let p = Self::build(layout, steps, dt);
@@ -156,7 +156,8 @@ impl Projector {
             cos_h,
             sin_h,
             density: vec![0.0; q],
-            active: Vec::with_capacity(q),
+            active: vec![0; q],
+            n_active: 0,
             gram: vec![0.0; m * m],
             chol: vec![0.0; m * m],
             rhs: vec![0.0; m * steps],
@@ -223,10 +224,11 @@ impl Projector {
         // A noise-free record would leave the normal equations singular: at least a
         // 1e-9 relative noise floor.
         let noise_var = noise_var.max(1e-9 * total);
-        self.active.clear();
+        self.n_active = 0;
         for (k, (d, e)) in self.density.iter().zip(self.edges.windows(2)).enumerate() {
             if *d > NEGLIGIBLE * peak * (e[1] - e[0]) {
-                self.active.push(k);
+                self.active[self.n_active] = k;
+                self.n_active += 1;
             }
         }
         self.spectral_gram(noise_var);
@@ -248,7 +250,7 @@ impl Projector {
             for (i, r) in rhs.iter_mut().enumerate() {
                 let (ri, ii) = (&self.re[i * q..(i + 1) * q], &self.im[i * q..(i + 1) * q]);
                 let mut acc = 0.0;
-                for &k in &self.active {
+                for &k in &self.active[..self.n_active] {
                     acc += self.density[k] * (c[k] * ri[k] + s[k] * ii[k]);
                 }
                 *r = acc;
@@ -283,7 +285,7 @@ impl Projector {
                     &self.im[j * q..(j + 1) * q],
                 );
                 let mut s = 0.0;
-                for &k in &self.active {
+                for &k in &self.active[..self.n_active] {
                     s += self.density[k] * (ri[k] * rj[k] + ii[k] * ij[k]);
                 }
                 let g = s + noise_var * self.noise_gram[i * m + j];
@@ -362,13 +364,14 @@ impl Projector {
             peak_x = peak_x.max(*d / width);
             peak_u = peak_u.max(*u / width);
         }
-        self.active.clear();
+        self.n_active = 0;
         for (k, e) in self.edges.windows(2).enumerate() {
             let width = e[1] - e[0];
             if self.density[k] > NEGLIGIBLE * peak_x * width
                 || self.drift_power[k] > NEGLIGIBLE * peak_u * width
             {
-                self.active.push(k);
+                self.active[self.n_active] = k;
+                self.n_active += 1;
             }
         }
         for (d, u) in self.density.iter_mut().zip(&self.drift_power) {
@@ -394,14 +397,14 @@ impl Projector {
                 &self.sin_h[h * q..(h + 1) * q],
             );
             let mut target_var = 2.0 * noise_var + hs * hs * rate_var;
-            for &k in &self.active {
+            for &k in &self.active[..self.n_active] {
                 target_var += self.density[k] * 2.0 * (1.0 - c[k]);
             }
             let rhs = &mut self.rhs[h * m..(h + 1) * m];
             for (i, r) in rhs.iter_mut().enumerate() {
                 let (ri, ii) = (&self.re[i * q..(i + 1) * q], &self.im[i * q..(i + 1) * q]);
                 let mut acc = 0.0;
-                for &k in &self.active {
+                for &k in &self.active[..self.n_active] {
                     acc += self.density[k] * ((c[k] - 1.0) * ri[k] + s[k] * ii[k]);
                 }
                 *r = acc - noise_var * self.tap0[i] + rate_var * hs * self.ramp[i];
