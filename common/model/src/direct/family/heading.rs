@@ -29,7 +29,9 @@ pub const HEADING_LEN: usize = GRID_LEN * DRIFT_ALPHA_AXIS.2 * DRIFT_RATIO_AXIS.
 /// κ = Var x₂/Var x₁ of a share ([`Share`]): 0.02 … 1.3.
 pub const SHARE_AXIS: (f64, f64, usize) = (0.02, 2.0, 7);
 /// A share must raise the log-likelihood by this much to be kept (three more parameters:
-/// Akaike's 1 per parameter, a little more so that noise does not add one).
+/// Akaike's 1 per parameter, a little more so that noise does not add one). Measured on
+/// the adaptation table: 4 → 141 of 144 ratios within 1.2×, 8 → 140, 16 → 137 (yaw 24,
+/// 23, 20 of 24); 16 would win back the calm preset's steady yaw (1.068 → ~1.060× at 1 s).
 const SHARE_GAIN: f64 = 4.0;
 
 /// A second component of a heading's wave part, a member of the response sub-grid at
