@@ -283,11 +283,8 @@ impl IncrementFit {
         self.memo.clear();
         let mut best: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
         let warm = warm.filter(|m| in_grid(*m));
-        if let Some(m) = warm {
-            best[0] = (
-                self.evaluate(m % HEADING_LEN, var, block_noise).0,
-                m % HEADING_LEN,
-            );
+        if let Some((i, _)) = warm.map(unmember) {
+            best[0] = (self.evaluate(i, var, block_noise).0, i);
         } else {
             spectrum::for_each_coarse(|i| {
                 for kr in (1..DRIFT_RATIO_AXIS.2).step_by(4) {
@@ -347,14 +344,10 @@ impl IncrementFit {
             keep(&mut best, self.evaluate(m, var, block_noise).0, m);
         } else {
             let kk = SHARE_AXIS.2 / 2;
-            for kz in (0..spectrum::ZETA_AXIS.2).step_by(3) {
-                for kn in (0..spectrum::TN_AXIS.2).step_by(3) {
-                    for kp in (1..spectrum::TP_AXIS.2).step_by(4) {
-                        let m = member(single.1, Some((spectrum::index(kp, kn, kz), kk)));
-                        keep(&mut best, self.profile(m, var, block_noise, false).0, m);
-                    }
-                }
-            }
+            spectrum::for_each_response((4, 3, 3), |shape2| {
+                let m = member(single.1, Some((shape2, kk)));
+                keep(&mut best, self.profile(m, var, block_noise, false).0, m);
+            });
         }
         best[2].0 = f64::NEG_INFINITY;
         best[3].0 = f64::NEG_INFINITY;

@@ -162,16 +162,22 @@ pub fn for_each_neighbour(i: usize, axes_only: bool, mut f: impl FnMut(usize)) {
     }
 }
 
-/// Calls `f` with every point of the coarse pass: every 3rd Tp and every 2nd Tn and ζ;
-/// every 3rd period and every 2nd α.
-pub fn for_each_coarse(mut f: impl FnMut(usize)) {
-    for kz in (0..ZETA_AXIS.2).step_by(2) {
-        for kn in (0..TN_AXIS.2).step_by(2) {
-            for kp in (1..TP_AXIS.2).step_by(3) {
+/// Calls `f` with every response shape of a sub-grid: every `every.0`-th Tp from the
+/// second, every `every.1`-th Tn and every `every.2`-th ζ from the first (ζ slowest).
+pub fn for_each_response(every: (usize, usize, usize), mut f: impl FnMut(usize)) {
+    for kz in (0..ZETA_AXIS.2).step_by(every.2) {
+        for kn in (0..TN_AXIS.2).step_by(every.1) {
+            for kp in (1..TP_AXIS.2).step_by(every.0) {
                 f(index(kp, kn, kz));
             }
         }
     }
+}
+
+/// Calls `f` with every point of the coarse pass: every 3rd Tp and every 2nd Tn and ζ;
+/// every 3rd period and every 2nd α.
+pub fn for_each_coarse(mut f: impl FnMut(usize)) {
+    for_each_response((3, 2, 2), &mut f);
     for ka in (0..ALPHA_AXIS.2).step_by(2) {
         for kt in (1..PERIOD_AXIS.2).step_by(3) {
             f(gaussian_index(kt, ka));
