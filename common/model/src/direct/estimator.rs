@@ -248,7 +248,7 @@ pub struct DirectEstimator {
     beta_long: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     beta_short: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     /// The family bank ([`super::family`], when `family_s` > 0): β of
-    /// the parametric sea fitted to the last `family_s` of clean record, over the first
+    /// the parametric sea fitted to the newest 0.8–2 `family_s` of clean record, over the first
     /// `n_family` regressors. It is weighed against the short bank first (`combine_family`,
     /// weight `family_weight`); that pair is then weighed against the long bank
     /// (`combine`), so the published β stays one β over φ.
@@ -678,8 +678,8 @@ impl DirectEstimator {
         }
     }
 
-    /// Refits the family bank when due: every FAMILY_REFIT_S once `family_s` of the
-    /// current sea is recorded, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S. A fit
+    /// Refits the family bank when due: every FAMILY_REFIT_S once its first stage's record
+    /// of the current sea is clean, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S. A fit
     /// begun here is installed FIT_DELAY samples later ([`Self::install_family`]).
     fn refit_family(&mut self) {
         self.install_family();

@@ -57,8 +57,10 @@ pub struct DirectSpec {
     /// Window (seconds) of the rate of turn that a circular channel's safe predictor
     /// carries forward ([`super::safe`]); 0 for the hold. Level channels always hold.
     pub safe_trend_s: f64,
-    /// Seconds of record the family bank fits ([`super::family`]); also the span of φ's
-    /// prefix it covers. 0 turns the bank off. Level channels only.
+    /// The family bank's reference record, seconds ([`super::family`]): a level
+    /// channel's fits use records of 0.8–2× it (its first fit needs 0.8× of the current
+    /// sea), a heading's 1–2×; a heading projects onto φ's prefix of this span. 0 turns
+    /// the bank off.
     pub family_s: f64,
 }
 

@@ -38,16 +38,29 @@ pub const BLOCK_S: f64 = 0.5;
 /// climb from the previous fit (~2 ms).
 const COLD_EVERY: u32 = 30;
 
-/// The record a fit uses grows with the clean record, in these multiples of `family_s`
-/// (the blocks grow with it, so every fit has the same number of block means and costs
-/// the same). Why: the shape's estimate from 50 s is the bank's main error after a
+/// The records a level channel's fits use, in tenths of `family_s`, shortest first: the
+/// fit of a record of `family_s` · k / 10 has blocks of `BLOCK_S` · k / 10, so every fit
+/// has the same number of block means and costs the same. A refit uses the longest stage
+/// the clean record holds.
+///
+/// Why a growing record: the shape's estimate from 50 s is the bank's main error after a
 /// change of sea state (the true shape projected the same way was at 1.06/1.09× the
 /// rough roll's limit, the 50 s fits at 1.14/1.22×), and each refit after the first has
-/// more of the new sea to see.
-const STAGES: [usize; 3] = [2, 3, 4];
+/// more of the new sea to see. Why a stage every 10 s (the adapting refit interval) and
+/// a first one at 40 s: with stages of 50, 75 and 100 s a refit used the newest 50 s of a
+/// 70 s record, and the first fit arrived ~60 s after a change, when the window
+/// begins. Measured in the adaptation table (launch/adaptation-table.sh, 144 ratios,
+/// seeds 1–6; and seeds 7–12, which none of the bank's choices were tuned on): stages
+/// 50/75/100 s 141 and 134 within 1.2× the limit; 50, 60 … 100 s 141 (roll pooled 1.099
+/// → 1.069); 40, 50 … 100 s 143 and 136 (pitch, roll and def_bow pooled −0.01 … −0.03,
+/// def_transverse on seeds 7–12 +0.02). A first stage of 30 s gave 142, of 35 s 139.
+const LEVEL_STAGES: [usize; 7] = [8, 10, 12, 14, 16, 18, 20];
+/// A heading's stages (tenths of `family_s`): 50, 75, 100 s. The finer level stages
+/// cost the yaw (pooled 1.082 → 1.093, 24 → 20 of its 24 ratios within 1.2×).
+const HEADING_STAGES: [usize; 3] = [10, 15, 20];
 
-/// One fit per stage (record `family_s` · STAGES[k] / 2), shortest first: of the block
-/// means for a level channel, of their increments for a heading ([`heading`]).
+/// One fit per stage, shortest first: of the block means for a level channel, of their
+/// increments for a heading ([`heading`]).
 enum Stages {
     Level(Vec<BlockFit>),
     Heading(Vec<IncrementFit>),
@@ -76,9 +89,10 @@ pub struct FamilyBank {
 }
 
 impl FamilyBank {
-    /// The bank of `spec.family_s` seconds of record, covering φ's prefix of that span
-    /// (no deeper than the record, so the bank can serve as soon as the record is clean).
-    /// None when off (0) or when the record does not fit the history ring.
+    /// The bank whose stages are scaled by `spec.family_s` (level channels 0.8–2×, a
+    /// heading 1–2×), each projecting onto a prefix of φ no deeper than its record, so
+    /// the bank can serve as soon as the record is clean. None when off (0) or when
+    /// `family_s` does not fit the history ring.
     pub fn new(spec: &DirectSpec) -> Option<Self> {
         if spec.family_s <= 0.0 {
             return None;
@@ -89,11 +103,17 @@ impl FamilyBank {
         if blocks < 8 || blocks * d >= MAX_SPAN || layout.span > blocks * d {
             return None;
         }
-        let ds: Vec<usize> = STAGES
+        let tenths: &[usize] = if layout.level {
+            &LEVEL_STAGES
+        } else {
+            &HEADING_STAGES
+        };
+        let mut ds: Vec<usize> = tenths
             .iter()
-            .map(|k| d * k / STAGES[0])
+            .map(|k| (d * k / 10).max(1))
             .filter(|dk| blocks * dk < MAX_SPAN)
             .collect();
+        ds.dedup();
         let tables = likelihood::block_correlation_stages(spec.dt, &ds, blocks, !layout.level);
         let stages = ds.iter().zip(tables);
         let stages = if layout.level {
@@ -152,6 +172,16 @@ impl FamilyBank {
             .map(Projector::regressors)
             .max()
             .unwrap_or(0)
+    }
+
+    /// The index in `projectors` a refit of `clean` samples of record would use (tests).
+    #[cfg(test)]
+    fn projector_for(&self, clean: usize) -> usize {
+        let k = match &self.stages {
+            Stages::Level(s) => s.iter().rposition(|f| f.window() <= clean),
+            Stages::Heading(s) => s.iter().rposition(|f| f.window() <= clean),
+        };
+        self.projector_of(k.unwrap_or(0))
     }
 
     /// The index in `projectors` of stage `k`'s projector.

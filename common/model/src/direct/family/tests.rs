@@ -72,6 +72,9 @@ fn sea_of(
     (x, y)
 }
 
+/// Samples of 50 s at `DT`: the record of the level stage the basis.py figures are of.
+const FIFTY_S: usize = 1_000;
+
 fn spec() -> DirectSpec {
     DirectSpec {
         family_s: 50.0,
@@ -145,11 +148,13 @@ fn projection_predicts_as_the_exact_projection() {
     let mut bank = bank.expect("a level channel at 20 Hz has a family bank");
     let (x, y) = sea(44_000, 7);
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank.projectors[0].project(&ROLL, SCALE2, NOISE_VAR, 0.0, 0.0, &mut beta));
+    let p = bank.projector_for(FIFTY_S);
+    let projector = &mut bank.projectors[p];
+    assert!(projector.project(&ROLL, SCALE2, NOISE_VAR, 0.0, 0.0, &mut beta));
     for (h, exact) in EXACT_RMS {
         // The projection's own figure for its error (noise-free target) is basis.py's
         // within the cells' quadrature (measured 2.5 % low at h = 10).
-        let own = (bank.expected_error_var(h) - NOISE_VAR).sqrt();
+        let own = (projector.expected_error_var(h) - NOISE_VAR).sqrt();
         assert!(
             (own / exact - 1.0).abs() < 0.05,
             "h = {h}: own {own} vs {exact}"
@@ -178,7 +183,7 @@ fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
             regs.push(v);
         }
         assert!(
-            bank.refit(&regs, bank.window(), NOISE_VAR, &mut beta),
+            bank.refit(&regs, FIFTY_S, NOISE_VAR, &mut beta),
             "window {wi} fits"
         );
         let fit = bank.last().expect("a fit");
@@ -213,13 +218,14 @@ fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
     let mut bank = FamilyBank::new(&spec()).expect("family bank");
     let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, 30_000, 5);
     let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    assert!(bank.projectors[0].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
+    let p = bank.projector_for(FIFTY_S);
+    assert!(bank.projectors[p].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
     let reference: Vec<f64> = [10, 20]
         .iter()
         .map(|h| rms(&exact, &x, &y, *h, 10_000..30_000))
         .collect();
     // Measured pooled: 1.06/1.06 from 50 s, 1.02/1.02 from 100 s.
-    for (clean, bound) in [(bank.window(), 1.10), (2 * bank.window(), 1.05)] {
+    for (clean, bound) in [(FIFTY_S, 1.10), (2 * FIFTY_S, 1.05)] {
         let fits = Fits {
             spec: &spec(),
             x: &x,
