@@ -702,6 +702,17 @@ impl DirectEstimator {
             .all(|u| *u < FAMILY_REJECTED);
         let clean = (done - self.clean_from) as usize;
         self.counters.family_fits += 1;
+        // A level channel's refit after a rejected fit searches the whole grid rather
+        // than climbing from it: a wild first fit otherwise held every later one in its
+        // basin (def_transverse, moderate → rough at 200 s, seed 7: a 40 s fit at the
+        // start went to a 17.8 s JONSWAP for the 9 s Gaussian sea, and the warm refits
+        // stayed there for the whole run, weight ~0, so the bank's detector never armed:
+        // 1.27/1.33× the limit 60–120 s after the change, 1.20/1.23 with this). Not for a
+        // heading: its family loses to the short bank for long spells, and the cold
+        // refits cost the yaw (seed 3 at 200 s 1.18 → 1.23).
+        if rejected && self.family_ready && !self.spec.circular {
+            bank.forget();
+        }
         bank.begin(self.t, &self.regs, clean, noise);
         self.family_was_rejected = rejected;
         // A refit that follows a rejected fit waits twice as long as the last (up to the
