@@ -243,6 +243,29 @@ fn the_old_seas_bank_gets_no_weight_in_the_new_sea() {
     assert_adapted(&rows, |_| 1.12);
 }
 
+/// Adaptation, seed 2, change at 200 s, roll: a level channel's first fit of the new sea
+/// needs 40 s of it, and its record grows in 10 s stages (docs/skill.md, *Family bank*).
+/// Measured 1.02/1.04 (0.5/1.0 s); with the first fit at 50 s and stages of 50, 75 and
+/// 100 s 1.08/1.15, which the bound rejects.
+#[test]
+fn a_level_channels_first_fit_of_a_new_sea_needs_forty_seconds() {
+    let rows = adaptation(200, "2", "roll");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.10);
+}
+
+/// Adaptation, seed 7 (one of the held-out seeds), change at 200 s, def_transverse: the
+/// first fit of the run took a 17.8 s JONSWAP response for the 9 s Gaussian sea, and
+/// refits that climbed from it stayed in its basin at weight ~0, so the change was never
+/// detected. A refit after a rejected fit searches the whole grid. Measured 1.20/1.23
+/// (0.5/1.0 s); climbing from rejected fits 1.27/1.33, which the bound rejects.
+#[test]
+fn a_rejected_fit_does_not_hold_the_refits_in_its_basin() {
+    let rows = adaptation(200, "7", "def_transverse");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.27);
+}
+
 #[test]
 fn bad_arguments_are_input_errors() {
     for args in [
