@@ -266,6 +266,17 @@ fn a_rejected_fit_does_not_hold_the_refits_in_its_basin() {
     assert_adapted(&rows, |_| 1.27);
 }
 
+/// Adaptation, seed 1, change at 200 s, yaw: a single response shape with a sharp
+/// resonance fitted the Gaussian wave part plus the roll's share, and the share was only
+/// searched for it; the share is now searched for the best Gaussian shape too. Measured
+/// 1.00/0.97 (0.5/1.0 s); without 1.13/1.16, which the bound rejects.
+#[test]
+fn a_headings_share_of_roll_is_searched_beside_a_gaussian_wave_part() {
+    let rows = adaptation(200, "1", "yaw");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.08);
+}
+
 #[test]
 fn bad_arguments_are_input_errors() {
     for args in [

@@ -324,8 +324,9 @@ impl IncrementFit {
     /// The best member with a share that climbs from the single-shape fit `single`, if
     /// it beats `single` by SHARE_GAIN; else `single`. The climb starts from the warm
     /// start's share if it had one, else from the best two of a coarse pass over the
-    /// response shapes (every 4th Tp, 3rd Tn and 3rd ζ: 147) at the middle κ; it moves
-    /// the share first, then everything.
+    /// response shapes (every 4th Tp, 3rd Tn and 3rd ζ: 147) at the middle κ, as the
+    /// share of `single` and of the best Gaussian shape ([`Self::gaussian_main`]); it
+    /// moves the share first, then everything.
     ///
     /// Why a warm fit without a share searches too: the first fit after a change of sea
     /// state (50 s of record) often finds none, and the later, longer fits that climbed
@@ -344,10 +345,13 @@ impl IncrementFit {
             keep(&mut best, self.evaluate(m, var, block_noise).0, m);
         } else {
             let kk = SHARE_AXIS.2 / 2;
-            spectrum::for_each_response((4, 3, 3), |shape2| {
-                let m = member(single.1, Some((shape2, kk)));
-                keep(&mut best, self.profile(m, var, block_noise, false).0, m);
-            });
+            let gaussian = self.gaussian_main(single.1, var, block_noise);
+            for main in std::iter::once(single.1).chain(gaussian) {
+                spectrum::for_each_response((4, 3, 3), |shape2| {
+                    let m = member(main, Some((shape2, kk)));
+                    keep(&mut best, self.profile(m, var, block_noise, false).0, m);
+                });
+            }
         }
         best[2].0 = f64::NEG_INFINITY;
         best[3].0 = f64::NEG_INFINITY;
@@ -360,6 +364,34 @@ impl IncrementFit {
         } else {
             single
         }
+    }
+
+    /// When the single-shape fit `single` is a response shape, the best Gaussian shape
+    /// with its drift: a coarse pass (every 2nd period and α: 231 shapes), then a climb.
+    /// [`Self::add_share`] searches a share for it as well.
+    ///
+    /// Why: a single response shape with a sharp resonance (ζ 0.04) fits a Gaussian wave
+    /// part plus the roll's share better than the Gaussian alone, so the share was only
+    /// ever searched for that resonance, and the climbs never leave the response grid
+    /// (the preset's yaw is Gaussian, 8 s, plus 5 % of the roll). Measured in the
+    /// adaptation table: yaw pooled 1.082 → 1.071 (seeds 1–6), 1.085 → 1.070 (seeds
+    /// 7–12); within 1.2× the oracle 22 → 24 of 24 (seeds 1–6).
+    fn gaussian_main(&mut self, single: usize, var: f64, block_noise: f64) -> Option<usize> {
+        let (shape, ka, kr) = unindex(single);
+        if shape >= RESPONSE_LEN {
+            return None;
+        }
+        let none = (f64::NEG_INFINITY, 0);
+        let mut start = [none; 4];
+        for a in (0..spectrum::ALPHA_AXIS.2).step_by(2) {
+            for t in (0..spectrum::PERIOD_AXIS.2).step_by(2) {
+                let j = index(spectrum::gaussian_index(t, a), ka, kr);
+                keep(&mut start, self.profile(j, var, block_noise, false).0, j);
+            }
+        }
+        let eval = |fit: &mut Self, j: usize| fit.evaluate(j, var, block_noise).0;
+        let best = climb(self, &[start[0], none, none, none], eval, neighbours);
+        best.0.is_finite().then_some(best.1)
     }
 
     fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
