@@ -35,30 +35,30 @@ export bin TUNE
 table() {
   local label=$1 seeds=$2 at s
   for at in 200 250; do
-  echo "### $label, change at $at s (60-120 s after it; angle/limit at 0.5/1.0 s, direct (oracle))"
-  echo
-  # JOBS runs at a time (default 2), each printing "model seed channel horizon ratio".
-  for s in $seeds; do echo "$at $s"; done | xargs -P "${JOBS:-2}" -L 1 bash -c 'run "$@"' _ | awk -v seeds="$seeds" '
-    { r[$1, $3, $2, $4] = $5; if (!($3 in seen)) { seen[$3] = 1; order[++n] = $3 } }
-    END {
-      k = split(seeds, sd, " ")
-      printf "| channel |"; for (i = 1; i <= k; i++) printf " seed %s |", sd[i]
-      print " direct within 1.2 | oracle within 1.2 | direct within 1.2x oracle |"
-      printf "|---|"; for (i = 1; i <= k; i++) printf "---|"; print "---|---|---|"
-      for (c = 1; c <= n; c++) {
-        ch = order[c]; ok = 0; oo = 0; rel = 0; printf "| %s |", ch
-        for (i = 1; i <= k; i++) {
-          a = r["direct", ch, sd[i], "0.5"]; b = r["direct", ch, sd[i], "1"]
-          oa = r["oracle", ch, sd[i], "0.5"]; ob = r["oracle", ch, sd[i], "1"]
-          ok += (a <= 1.2) + (b <= 1.2); oo += (oa <= 1.2) + (ob <= 1.2)
-          rel += (a <= 1.2 * oa) + (b <= 1.2 * ob)
-          printf " %.2f/%.2f (%.2f/%.2f) |", a, b, oa, ob
+    echo "### $label, change at $at s (60-120 s after it; angle/limit at 0.5/1.0 s, direct (oracle))"
+    echo
+    # JOBS runs at a time (default 2), each printing "model seed channel horizon ratio".
+    for s in $seeds; do echo "$at $s"; done | xargs -P "${JOBS:-2}" -L 1 bash -c 'run "$@"' _ | awk -v seeds="$seeds" '
+      { r[$1, $3, $2, $4] = $5; if (!($3 in seen)) { seen[$3] = 1; order[++n] = $3 } }
+      END {
+        k = split(seeds, sd, " ")
+        printf "| channel |"; for (i = 1; i <= k; i++) printf " seed %s |", sd[i]
+        print " direct within 1.2 | oracle within 1.2 | direct within 1.2x oracle |"
+        printf "|---|"; for (i = 1; i <= k; i++) printf "---|"; print "---|---|---|"
+        for (c = 1; c <= n; c++) {
+          ch = order[c]; ok = 0; oo = 0; rel = 0; printf "| %s |", ch
+          for (i = 1; i <= k; i++) {
+            a = r["direct", ch, sd[i], "0.5"]; b = r["direct", ch, sd[i], "1"]
+            oa = r["oracle", ch, sd[i], "0.5"]; ob = r["oracle", ch, sd[i], "1"]
+            ok += (a <= 1.2) + (b <= 1.2); oo += (oa <= 1.2) + (ob <= 1.2)
+            rel += (a <= 1.2 * oa) + (b <= 1.2 * ob)
+            printf " %.2f/%.2f (%.2f/%.2f) |", a, b, oa, ob
+          }
+          printf " %d/%d | %d/%d | %d/%d |\n", ok, 2 * k, oo, 2 * k, rel, 2 * k
         }
-        printf " %d/%d | %d/%d | %d/%d |\n", ok, 2 * k, oo, 2 * k, rel, 2 * k
-      }
-    }'
-  echo
-done
+      }'
+    echo
+  done
 }
 tmp=$(mktemp "${out}.XXXX")
 trap 'rm -f "$tmp"' EXIT

@@ -710,7 +710,8 @@ impl DirectEstimator {
         // 1.27/1.33× the limit 60–120 s after the change, 1.20/1.23 with this). Not for a
         // heading: its family loses to the short bank for long spells, and the cold
         // refits cost the yaw (seed 3 at 200 s 1.18 → 1.23).
-        if rejected && self.family_ready && !self.spec.circular {
+        let was_rejected = self.family_ready && rejected;
+        if was_rejected && !self.spec.circular {
             bank.forget();
         }
         bank.begin(self.t, &self.regs, clean, noise);
@@ -718,7 +719,6 @@ impl DirectEstimator {
         // A refit that follows a rejected fit waits twice as long as the last (up to the
         // steady interval): a sea outside the family would otherwise cost a fit every
         // 10 s for nothing.
-        let was_rejected = self.family_ready && rejected;
         self.family_backoff = if was_rejected {
             (self.family_backoff * 2.0).min(FAMILY_STEADY_REFIT_S / FAMILY_REFIT_S)
         } else {

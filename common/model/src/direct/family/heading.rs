@@ -383,12 +383,10 @@ impl IncrementFit {
         }
         let none = (f64::NEG_INFINITY, 0);
         let mut start = [none; 4];
-        for a in (0..spectrum::ALPHA_AXIS.2).step_by(2) {
-            for t in (0..spectrum::PERIOD_AXIS.2).step_by(2) {
-                let j = index(spectrum::gaussian_index(t, a), ka, kr);
-                keep(&mut start, self.profile(j, var, block_noise, false).0, j);
-            }
-        }
+        spectrum::for_each_gaussian(0, (2, 2), |g| {
+            let j = index(g, ka, kr);
+            keep(&mut start, self.profile(j, var, block_noise, false).0, j);
+        });
         let eval = |fit: &mut Self, j: usize| fit.evaluate(j, var, block_noise).0;
         let best = climb(self, &[start[0], none, none, none], eval, neighbours);
         best.0.is_finite().then_some(best.1)

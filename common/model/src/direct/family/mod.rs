@@ -174,14 +174,18 @@ impl FamilyBank {
             .unwrap_or(0)
     }
 
+    /// The stage a refit of `clean` samples of record uses: the longest that fits.
+    fn stage_for(&self, clean: usize) -> Option<usize> {
+        match &self.stages {
+            Stages::Level(s) => s.iter().rposition(|f| f.window() <= clean),
+            Stages::Heading(s) => s.iter().rposition(|f| f.window() <= clean),
+        }
+    }
+
     /// The index in `projectors` a refit of `clean` samples of record would use (tests).
     #[cfg(test)]
     fn projector_for(&self, clean: usize) -> usize {
-        let k = match &self.stages {
-            Stages::Level(s) => s.iter().rposition(|f| f.window() <= clean),
-            Stages::Heading(s) => s.iter().rposition(|f| f.window() <= clean),
-        };
-        self.projector_of(k.unwrap_or(0))
+        self.projector_of(self.stage_for(clean).unwrap_or(0))
     }
 
     /// The index in `projectors` of stage `k`'s projector.
@@ -239,25 +243,22 @@ impl FamilyBank {
             Level(Fit),
             Heading(Fit, f64),
         }
-        let (k, fitted) = match &mut self.stages {
+        let Some(k) = self.stage_for(clean) else {
+            return false;
+        };
+        let fitted = match &mut self.stages {
             Stages::Level(s) => {
-                let Some(k) = s.iter().rposition(|f| f.window() <= clean) else {
-                    return false;
-                };
                 let Some(fit) = s[k].fit(&lag, noise_var, warm) else {
                     return false;
                 };
-                (k, Fitted::Level(fit))
+                Fitted::Level(fit)
             }
             Stages::Heading(s) => {
-                let Some(k) = s.iter().rposition(|f| f.window() <= clean) else {
-                    return false;
-                };
                 let Some(fit) = s[k].fit(&lag, noise_var, warm) else {
                     return false;
                 };
                 // The mean increment of the block means is the mean turn rate × d.
-                (k, Fitted::Heading(fit, s[k].block() as f64))
+                Fitted::Heading(fit, s[k].block() as f64)
             }
         };
         let p = self.projector_of(k);

@@ -174,15 +174,21 @@ pub fn for_each_response(every: (usize, usize, usize), mut f: impl FnMut(usize))
     }
 }
 
-/// Calls `f` with every point of the coarse pass: every 3rd Tp and every 2nd Tn and ζ;
-/// every 3rd period and every 2nd α.
-pub fn for_each_coarse(mut f: impl FnMut(usize)) {
-    for_each_response((3, 2, 2), &mut f);
-    for ka in (0..ALPHA_AXIS.2).step_by(2) {
-        for kt in (1..PERIOD_AXIS.2).step_by(3) {
+/// Calls `f` with every Gaussian shape of a sub-grid: every `every.0`-th period from the
+/// index `first_period`, every `every.1`-th α from the first (α slowest).
+pub fn for_each_gaussian(first_period: usize, every: (usize, usize), mut f: impl FnMut(usize)) {
+    for ka in (0..ALPHA_AXIS.2).step_by(every.1) {
+        for kt in (first_period..PERIOD_AXIS.2).step_by(every.0) {
             f(gaussian_index(kt, ka));
         }
     }
+}
+
+/// Calls `f` with every point of the coarse pass: every 3rd Tp and every 2nd Tn and ζ;
+/// every 3rd period (from the second) and every 2nd α.
+pub fn for_each_coarse(mut f: impl FnMut(usize)) {
+    for_each_response((3, 2, 2), &mut f);
+    for_each_gaussian(1, (3, 2), f);
 }
 
 #[cfg(test)]
