@@ -277,6 +277,17 @@ fn a_headings_share_of_roll_is_searched_beside_a_gaussian_wave_part() {
     assert_adapted(&rows, |_| 1.08);
 }
 
+/// Adaptation, seed 12 (held out), change at 250 s, yaw: the first fits of the new sea,
+/// on 50–75 s of record, estimated the turn rate alone; it now carries a prior from the
+/// fits before (the ship's steering does not change with the sea). Measured 1.11/1.15
+/// (0.5/1.0 s); without the prior 1.17/1.23, which the bound rejects.
+#[test]
+fn a_headings_turn_rate_is_kept_across_a_change_of_sea_state() {
+    let rows = adaptation(250, "12", "yaw");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.19);
+}
+
 #[test]
 fn bad_arguments_are_input_errors() {
     for args in [

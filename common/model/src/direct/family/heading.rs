@@ -46,6 +46,78 @@ pub struct Share {
     pub ratio: f64,
 }
 
+/// Natural-log standard deviation of the turn-rate prior ([`DriftPrior`]) on α_u and on
+/// σ_u². Measured in the adaptation table's yaw (48 ratios, seeds 1–12): pooled 1.070
+/// without the prior; 0.35 → 1.055, 0.5 → 1.052, 0.7 → 1.057, 1.0 → 1.058 (the record's
+/// weight [`PRIOR_WEIGHT`] 0.2; 0.1 → 1.053, 0.35 → 1.060 with 0.5).
+const PRIOR_SD: f64 = 0.5;
+/// Weight of each fit's own turn rate in the running estimate (the mean of the fits so
+/// far until there are 1/PRIOR_WEIGHT of them).
+const PRIOR_WEIGHT: f64 = 0.2;
+/// Fits seen before the running estimate becomes a prior.
+const PRIOR_FITS: u32 = 3;
+
+/// A prior on a heading's turn rate from the fits before: about the running mean of
+/// their ln α_u and ln σ_u² (the turn rate's own variance, ρ·σ_x², which a change of sea
+/// state does not move), [`PRIOR_SD`] wide.
+///
+/// Why: a record of 50–100 s holds two or three of the turn rate's excursions (its
+/// correlation time is tens of seconds), so each fit's drift scattered over a factor of
+/// a hundred in σ_u² and sixteen in α_u (the rough preset's yaw, seed 12: σ_u 0.006–0.10
+/// °/s for the true 0.05), and at 1 s ahead the drift moves a heading as much as the
+/// waves do. With the true drift imposed the bank's β alone went from 1.107/1.164× the
+/// limit at 0.5/1.0 s to 1.017/1.032× (that run, 150–400 s); with this prior 1.030/1.060×.
+/// The running estimate is fed each fit's drift by its record alone
+/// ([`IncrementFit::free_drift`]), not the drift the prior pulled: fed the pulled one,
+/// the first fits' σ_u of 0.003 °/s held every later fit near it (moderate → rough at
+/// 200 s, seed 8: 1.12 → 1.28× the limit 60–120 s after the change).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftPrior {
+    pub ln_alpha: f64,
+    pub ln_var: f64,
+}
+
+impl DriftPrior {
+    /// −ln of the prior density (up to a constant) of a turn rate of correlation α and
+    /// variance `var`.
+    pub(super) fn penalty(&self, alpha: f64, var: f64) -> f64 {
+        if !(var > 0.0 && alpha > 0.0) {
+            return 0.0;
+        }
+        let (a, v) = (alpha.ln() - self.ln_alpha, var.ln() - self.ln_var);
+        0.5 * (a * a + v * v) / (PRIOR_SD * PRIOR_SD)
+    }
+}
+
+/// The running estimate of a heading's turn rate over its fits ([`DriftPrior`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DriftRecord {
+    ln_alpha: f64,
+    ln_var: f64,
+    fits: u32,
+}
+
+impl DriftRecord {
+    /// Adds one fit's own turn rate (α_u, σ_u²); ignored unless both are positive.
+    pub fn push(&mut self, alpha: f64, var: f64) {
+        if !(alpha > 0.0 && var > 0.0 && alpha.is_finite() && var.is_finite()) {
+            return;
+        }
+        let w = PRIOR_WEIGHT.max(1.0 / (f64::from(self.fits) + 1.0));
+        self.ln_alpha += w * (alpha.ln() - self.ln_alpha);
+        self.ln_var += w * (var.ln() - self.ln_var);
+        self.fits = self.fits.saturating_add(1);
+    }
+
+    /// The prior for the next fit, once PRIOR_FITS fits have been seen.
+    pub fn prior(&self) -> Option<DriftPrior> {
+        (self.fits >= PRIOR_FITS).then_some(DriftPrior {
+            ln_alpha: self.ln_alpha,
+            ln_var: self.ln_var,
+        })
+    }
+}
+
 /// The turn rate of a heading's member: correlation ratio · e^{−ατ²} relative to the wave
 /// part's variance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -222,6 +294,10 @@ pub struct IncrementFit {
     corr: Arc<[f64]>,
     var: Arc<[f64]>,
     drift: Vec<f64>,
+    /// The turn rate's prior for the next fit ([`DriftPrior`]).
+    prior: Option<DriftPrior>,
+    /// The last fit's turn rate by its record alone ([`Self::free_drift`]).
+    free: Option<(f64, f64)>,
     // scratch
     y: Vec<f64>,
     gamma: Vec<f64>,
@@ -244,6 +320,8 @@ impl IncrementFit {
             corr,
             var,
             drift: drift_correlations(dt, d, blocks),
+            prior: None,
+            free: None,
             y: vec![0.0; blocks - 1],
             gamma: vec![0.0; blocks - 1],
             phi: vec![0.0; blocks - 1],
@@ -255,6 +333,18 @@ impl IncrementFit {
     /// Samples one fit uses.
     pub fn window(&self) -> usize {
         self.blocks * self.d
+    }
+
+    /// The turn-rate prior of the following fits (None: the record alone).
+    pub fn set_prior(&mut self, prior: Option<DriftPrior>) {
+        self.prior = prior;
+    }
+
+    /// The last fit's turn rate by its record alone, (α_u, σ_u²): with a prior, the best
+    /// drift of the grid (all 80) at the fit's wave part without the prior; else the
+    /// fit's own. None before a fit, or after one that failed.
+    pub fn free_drift(&self) -> Option<(f64, f64)> {
+        self.free
     }
 
     /// Block length in samples.
@@ -293,6 +383,7 @@ impl IncrementFit {
                 }
             });
         }
+        self.free = None;
         let single = climb(
             self,
             &best,
@@ -306,6 +397,10 @@ impl IncrementFit {
         let (loglik, scale2, mean, mean_var) = self.evaluate(top.1, var, block_noise);
         let (i, share) = unmember(top.1);
         let (shape, _, _) = unindex(i);
+        self.free = match self.prior {
+            Some(_) => self.unpenalised_drift(shape, share, var, block_noise),
+            None => Some((drift(i).alpha, drift(i).ratio * scale2)),
+        };
         Some(Fit {
             index: top.1,
             shape: spectrum::grid_shape(shape),
@@ -392,6 +487,30 @@ impl IncrementFit {
         best.0.is_finite().then_some(best.1)
     }
 
+    /// The best drift of the grid for wave part (`shape`, `share`) by the record alone:
+    /// (α_u, σ_u²).
+    fn unpenalised_drift(
+        &mut self,
+        shape: usize,
+        share: Option<(usize, usize)>,
+        var: f64,
+        block_noise: f64,
+    ) -> Option<(f64, f64)> {
+        let prior = self.prior.take();
+        let mut best = (f64::NEG_INFINITY, None);
+        for ka in 0..DRIFT_ALPHA_AXIS.2 {
+            for kr in 0..DRIFT_RATIO_AXIS.2 {
+                let j = index(shape, ka, kr);
+                let (ll, c, _, _) = self.profile(member(j, share), var, block_noise, true);
+                if ll > best.0 {
+                    best = (ll, Some((drift(j).alpha, drift(j).ratio * c)));
+                }
+            }
+        }
+        self.prior = prior;
+        best.1
+    }
+
     fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
         let (slot, hit) = self.memo.slot(i);
         if hit {
@@ -422,6 +541,8 @@ impl IncrementFit {
         if !(vx.is_finite() && vx > 0.0) {
             return bad;
         }
+        let (prior, alpha_u) = (self.prior, drift(single).alpha);
+        let penalty = |c: f64| prior.map_or(0.0, |p| p.penalty(alpha_u, rho * c));
         let mut r0 = self.corr[shape * nb] / vx + rho * self.drift[ka * nb];
         if let Some((shape2, kk)) = share {
             let v2 = self.var[shape2];
@@ -436,12 +557,14 @@ impl IncrementFit {
         let noise0 = 2.0 * block_noise;
         let c0 = ((var - noise0) / r0).max(1e-6 * var / r0);
         let (ll0, quad, mu0, mv0) = self.loglik(i, c0, block_noise);
+        let ll0 = ll0 - penalty(c0);
         if !update {
             return (ll0, c0, mu0, mv0);
         }
         let c1 = c0 * quad / self.y.len() as f64;
         let (ll1, _, mu1, mv1) = if c1.is_finite() && c1 > 0.0 {
-            self.loglik(i, c1, block_noise)
+            let (ll, quad, mu, mv) = self.loglik(i, c1, block_noise);
+            (ll - penalty(c1), quad, mu, mv)
         } else {
             bad
         };

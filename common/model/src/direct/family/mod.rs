@@ -86,6 +86,9 @@ pub struct FamilyBank {
     used: usize,
     last: Option<Fit>,
     fits: u32,
+    /// A heading's turn rate over its fits, kept across changes of sea state
+    /// ([`heading::DriftPrior`]).
+    drift: heading::DriftRecord,
 }
 
 impl FamilyBank {
@@ -145,6 +148,7 @@ impl FamilyBank {
             used: 0,
             last: None,
             fits: 0,
+            drift: heading::DriftRecord::default(),
         })
     }
 
@@ -193,7 +197,8 @@ impl FamilyBank {
         k.min(self.projectors.len() - 1)
     }
 
-    /// A new sea: the next fit searches the whole grid.
+    /// A new sea: the next fit searches the whole grid (a heading's turn-rate prior
+    /// stays: the ship's steering does not change with the sea).
     pub fn forget(&mut self) {
         self.last = None;
         self.fits = 0;
@@ -254,9 +259,13 @@ impl FamilyBank {
                 Fitted::Level(fit)
             }
             Stages::Heading(s) => {
+                s[k].set_prior(self.drift.prior());
                 let Some(fit) = s[k].fit(&lag, noise_var, warm) else {
                     return false;
                 };
+                if let Some((alpha, var)) = s[k].free_drift() {
+                    self.drift.push(alpha, var);
+                }
                 // The mean increment of the block means is the mean turn rate × d.
                 Fitted::Heading(fit, s[k].block() as f64)
             }

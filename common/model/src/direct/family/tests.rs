@@ -478,3 +478,75 @@ fn a_heading_fit_finds_the_yaws_share_of_roll() {
         eprintln!("window {wi}: share {share:?}");
     });
 }
+
+/// The turn-rate prior ([`heading::DriftPrior`]): fits of 100 s of the same heading,
+/// every 40 s over 1000 s, with the running estimate of the fits before against each fit
+/// alone. Measured: rms ln(σ_u²/true) 1.55 against 1.89, and 1 s ahead (the next 20 s)
+/// 1.037× the true member's β against 1.117×.
+#[test]
+fn a_headings_turn_rate_prior_narrows_its_fits() {
+    let spec = heading_spec();
+    let mut bank = FamilyBank::new(&spec).expect("family bank");
+    let n = 24_000;
+    let (x, y) = heading_sea(n, 11);
+    let reference = project_yaw(&mut bank, None);
+    let true_var = YAW_DRIFT.ratio * YAW_SCALE2;
+    let clean = 2 * bank.window();
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    let mut score = |with_prior: bool, bank: &mut FamilyBank| -> (f64, f64) {
+        bank.drift = heading::DriftRecord::default();
+        bank.forget();
+        let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
+        for end in (clean..=n - 400).step_by(800) {
+            if !with_prior {
+                bank.drift = heading::DriftRecord::default();
+            }
+            let mut regs = Regressors::new(*bank.projectors[0].layout());
+            for &v in &y[..end] {
+                regs.push(v);
+            }
+            assert!(
+                bank.refit(&regs, clean, YAW_NOISE_VAR, &mut beta),
+                "end {end}"
+            );
+            let fit = bank.last().expect("a fit");
+            let drift = fit.drift.expect("a heading's fit has a drift");
+            let e = (drift.ratio * fit.scale2 / true_var).ln();
+            // The next 400 samples, 1 s ahead, against the true member's β.
+            let range = end..end + 400;
+            let r = rms_with(&spec, &beta, &x, &y, 20, range.clone())
+                / rms_with(&spec, &reference, &x, &y, 20, range);
+            (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
+        }
+        ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+    };
+    let (alone_ln, alone_r) = score(false, &mut bank);
+    let (prior_ln, prior_r) = score(true, &mut bank);
+    eprintln!(
+        "rms ln(σ_u² / true): alone {alone_ln:.2}, with the prior {prior_ln:.2}; \
+         1 s ahead against the true member: {alone_r:.3} and {prior_r:.3}"
+    );
+    assert!(prior_ln < 0.9 * alone_ln, "{prior_ln} vs {alone_ln}");
+    assert!(prior_r < alone_r - 0.04, "{prior_r} vs {alone_r}");
+}
+
+/// The running estimate becomes a prior after three fits, is their geometric mean until
+/// then, and ignores turn rates that are not positive and finite; the prior's penalty is
+/// 0 at its centre and grows as the square of the log distance.
+#[test]
+fn the_turn_rate_record_is_a_running_log_mean() {
+    let mut r = heading::DriftRecord::default();
+    r.push(0.001, 1e-3);
+    r.push(0.004, 1e-5);
+    r.push(f64::NAN, 1.0);
+    r.push(0.002, 0.0);
+    assert_eq!(r.prior(), None);
+    r.push(0.002, 1e-4);
+    let p = r.prior().expect("a prior after three fits");
+    assert!((p.ln_alpha - 0.002f64.ln()).abs() < 1e-12, "{p:?}");
+    assert!((p.ln_var - 1e-4f64.ln()).abs() < 1e-12, "{p:?}");
+    assert!(p.penalty(0.002, 1e-4) < 1e-12);
+    let one = p.penalty(0.002 * std::f64::consts::E, 1e-4);
+    let two = p.penalty(0.002, 1e-4 * std::f64::consts::E.powi(2));
+    assert!((two / one - 4.0).abs() < 1e-9, "{one} {two}");
+}
