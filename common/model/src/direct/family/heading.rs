@@ -398,7 +398,7 @@ impl IncrementFit {
         let (i, share) = unmember(top.1);
         let (shape, _, _) = unindex(i);
         self.free = match self.prior {
-            Some(_) => self.unpenalised_drift(shape, share, var, block_noise),
+            Some(_) => self.unpenalised_drift(top.1, var, block_noise),
             None => Some((drift(i).alpha, drift(i).ratio * scale2)),
         };
         Some(Fit {
@@ -487,28 +487,39 @@ impl IncrementFit {
         best.0.is_finite().then_some(best.1)
     }
 
-    /// The best drift of the grid for wave part (`shape`, `share`) by the record alone:
-    /// (α_u, σ_u²).
-    fn unpenalised_drift(
-        &mut self,
-        shape: usize,
-        share: Option<(usize, usize)>,
-        var: f64,
-        block_noise: f64,
-    ) -> Option<(f64, f64)> {
+    /// The drift of member `m`'s wave part that the record alone makes most likely,
+    /// (α_u, σ_u²), without the prior: all 80 drifts of the grid at the moment estimate of
+    /// the scale, then the best four at the likelihood update.
+    ///
+    /// Why not all 80 at the update: that raised the heading's cost per sample from 1.83×
+    /// to 1.97× its bank-less run (18.6 µs of the 20 µs budget, `cargo bench -p
+    /// swellcast-model --bench direct_step`) for the same ratios. Measured in the
+    /// adaptation table's yaw (seeds 1–12, 48 ratios): pooled 1.050 and 48 within 1.2×;
+    /// the best at the moment estimate alone 1.053 and 47; a climb from `m` along the
+    /// drift's axes stayed near the prior's pull, 1.056 and 47.
+    fn unpenalised_drift(&mut self, m: usize, var: f64, block_noise: f64) -> Option<(f64, f64)> {
         let prior = self.prior.take();
-        let mut best = (f64::NEG_INFINITY, None);
+        let (single, share) = unmember(m);
+        let (shape, _, _) = unindex(single);
+        let none = (f64::NEG_INFINITY, 0);
+        let mut start = [none; 4];
         for ka in 0..DRIFT_ALPHA_AXIS.2 {
             for kr in 0..DRIFT_RATIO_AXIS.2 {
-                let j = index(shape, ka, kr);
-                let (ll, c, _, _) = self.profile(member(j, share), var, block_noise, true);
-                if ll > best.0 {
-                    best = (ll, Some((drift(j).alpha, drift(j).ratio * c)));
-                }
+                let j = member(index(shape, ka, kr), share);
+                keep(&mut start, self.profile(j, var, block_noise, false).0, j);
             }
         }
+        let mut top = (f64::NEG_INFINITY, 0, 0.0);
+        for (_, j) in start.into_iter().filter(|(ll, _)| ll.is_finite()) {
+            let (ll, c, _, _) = self.profile(j, var, block_noise, true);
+            if ll > top.0 {
+                top = (ll, j, c);
+            }
+        }
+        let (ll, top, c) = top;
         self.prior = prior;
-        best.1
+        let d = drift(unmember(top).0);
+        ll.is_finite().then_some((d.alpha, d.ratio * c))
     }
 
     fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
