@@ -480,7 +480,7 @@ fn a_heading_fit_finds_the_yaws_share_of_roll() {
 }
 
 /// The turn-rate prior ([`heading::DriftPrior`]): fits of 100 s of the same heading,
-/// every 40 s over 1000 s, with the running estimate of the fits before against each fit
+/// every 40 s from 100 s to 1180 s (28 fits), with the running estimate of the fits before against each fit
 /// alone. Measured: rms ln(σ_u²/true) 1.55 against 1.89, and 1 s ahead (the next 20 s)
 /// 1.037× the true member's β against 1.117×.
 #[test]
