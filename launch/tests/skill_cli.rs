@@ -269,7 +269,8 @@ fn a_rejected_fit_does_not_hold_the_refits_in_its_basin() {
 /// Adaptation, seed 1, change at 200 s, yaw: a single response shape with a sharp
 /// resonance fitted the Gaussian wave part plus the roll's share, and the share was only
 /// searched for it; the share is now searched for the best Gaussian shape too. Measured
-/// 1.00/0.97 (0.5/1.0 s); without 1.13/1.16, which the bound rejects.
+/// 1.00/0.97 (0.5/1.0 s; 0.91/0.87 with the turn-rate prior and the finer record stages
+/// since); without 1.13/1.16, which the bound rejects.
 #[test]
 fn a_headings_share_of_roll_is_searched_beside_a_gaussian_wave_part() {
     let rows = adaptation(200, "1", "yaw");
@@ -280,7 +281,8 @@ fn a_headings_share_of_roll_is_searched_beside_a_gaussian_wave_part() {
 /// Adaptation, seed 12 (held out), change at 250 s, yaw: the first fits of the new sea,
 /// on 50–75 s of record, estimated the turn rate alone; it now carries a prior from the
 /// fits before (the ship's steering does not change with the sea). Measured 1.11/1.15
-/// (0.5/1.0 s); without the prior 1.17/1.23, which the bound rejects.
+/// (0.5/1.0 s; 1.10/1.12 with the heading's finer record stages since); without the
+/// prior 1.17/1.23, which the bound rejects.
 #[test]
 fn a_headings_turn_rate_is_kept_across_a_change_of_sea_state() {
     let rows = adaptation(250, "12", "yaw");

@@ -55,9 +55,12 @@ const COLD_EVERY: u32 = 30;
 /// → 1.069); 40, 50 … 100 s 143 and 136 (pitch, roll and def_bow pooled −0.01 … −0.03,
 /// def_transverse on seeds 7–12 +0.02). A first stage of 30 s gave 142, of 35 s 139.
 const LEVEL_STAGES: [usize; 7] = [8, 10, 12, 14, 16, 18, 20];
-/// A heading's stages (tenths of `family_s`): 50, 75, 100 s. The finer level stages
-/// cost the yaw (pooled 1.082 → 1.093, 24 → 20 of its 24 ratios within 1.2×).
-const HEADING_STAGES: [usize; 3] = [10, 15, 20];
+/// A heading's stages (tenths of `family_s`): 50, 60 … 100 s. Before the turn-rate prior
+/// ([`heading::DriftPrior`]) the finer stages cost the yaw (pooled 1.082 → 1.093, 24 → 20
+/// of its 24 ratios within 1.2×, seeds 1–6); with it, over seeds 1–12 (48 ratios):
+/// 50/75/100 s 1.050 and 48 within, 50, 60 … 100 s 1.043 and 48, 40, 50, 75, 100 s
+/// 1.059 and 46. A heading has no 40 s stage: its drift needs the longer record.
+const HEADING_STAGES: [usize; 6] = [10, 12, 14, 16, 18, 20];
 
 /// One fit per stage, shortest first: of the block means for a level channel, of their
 /// increments for a heading ([`heading`]).
