@@ -279,7 +279,7 @@ fn a_headings_share_of_roll_is_searched_beside_a_gaussian_wave_part() {
 }
 
 /// Adaptation, seed 12 (held out), change at 250 s, yaw: the first fits of the new sea,
-/// on 50–75 s of record, estimated the turn rate alone; it now carries a prior from the
+/// on 50–70 s of record, estimated the turn rate alone; it now carries a prior from the
 /// fits before (the ship's steering does not change with the sea). Measured 1.11/1.15
 /// (0.5/1.0 s; 1.10/1.12 with the heading's finer record stages since); without the
 /// prior 1.17/1.23, which the bound rejects.

@@ -340,9 +340,10 @@ impl IncrementFit {
         self.prior = prior;
     }
 
-    /// The last fit's turn rate by its record alone, (α_u, σ_u²): with a prior, the best
-    /// drift of the grid (all 80) at the fit's wave part without the prior; else the
-    /// fit's own. None before a fit, or after one that failed.
+    /// The last fit's turn rate by its record alone, (α_u, σ_u²): with a prior, the drift
+    /// of the grid that is most likely at the fit's wave part without the prior
+    /// ([`Self::unpenalised_drift`]); else the fit's own. None before a fit, or after one
+    /// that failed.
     pub fn free_drift(&self) -> Option<(f64, f64)> {
         self.free
     }
@@ -397,14 +398,15 @@ impl IncrementFit {
         let (loglik, scale2, mean, mean_var) = self.evaluate(top.1, var, block_noise);
         let (i, share) = unmember(top.1);
         let (shape, _, _) = unindex(i);
+        let own = drift(i);
         self.free = match self.prior {
             Some(_) => self.unpenalised_drift(top.1, var, block_noise),
-            None => Some((drift(i).alpha, drift(i).ratio * scale2)),
+            None => Some((own.alpha, own.ratio * scale2)),
         };
         Some(Fit {
             index: top.1,
             shape: spectrum::grid_shape(shape),
-            drift: Some(drift(i)),
+            drift: Some(own),
             share: share.map(|(shape2, kk)| Share {
                 shape: spectrum::grid_shape(shape2),
                 ratio: spectrum::axis(SHARE_AXIS, kk),

@@ -172,16 +172,12 @@ fn projection_predicts_as_the_exact_projection() {
 fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
     let mut bank = FamilyBank::new(&spec()).expect("family bank");
     let (x, y) = sea(30_000, 11);
-    let mut regs = Regressors::new(*bank.projectors[0].layout());
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     let mut ratio2 = [0.0; 2];
     let windows = 6;
     for wi in 0..windows {
         let end = 2_000 + wi * 1_000;
-        regs = Regressors::new(*regs.layout());
-        for &v in &y[..end] {
-            regs.push(v);
-        }
+        let regs = record(&bank, &y[..end]);
         assert!(
             bank.refit(&regs, FIFTY_S, NOISE_VAR, &mut beta),
             "window {wi} fits"
@@ -244,6 +240,15 @@ fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
     }
 }
 
+/// The regressors of the bank's first prefix after the samples `y` (a record to refit).
+fn record(bank: &FamilyBank, y: &[f64]) -> Regressors {
+    let mut regs = Regressors::new(*bank.projectors[0].layout());
+    for &v in y {
+        regs.push(v);
+    }
+    regs
+}
+
 /// Four fits of `clean` samples' record (windows ending 100, 200, 300, 400 s into `y`),
 /// each fit's β scored on `range` against the truth `x` relative to `reference` (per
 /// horizon 10 and 20): the pooled ratios must stay below a bound.
@@ -269,10 +274,7 @@ impl Fits<'_> {
         let windows = 4;
         for wi in 0..windows {
             let end = 2_000 + wi * 2_000;
-            let mut regs = Regressors::new(*bank.projectors[0].layout());
-            for &v in &self.y[..end] {
-                regs.push(v);
-            }
+            let regs = record(bank, &self.y[..end]);
             assert!(
                 bank.refit(&regs, clean, self.noise_var, &mut beta),
                 "window {wi}"
@@ -480,9 +482,9 @@ fn a_heading_fit_finds_the_yaws_share_of_roll() {
 }
 
 /// The turn-rate prior ([`heading::DriftPrior`]): fits of 100 s of the same heading,
-/// every 40 s from 100 s to 1180 s (28 fits), with the running estimate of the fits before against each fit
-/// alone. Measured: rms ln(σ_u²/true) 1.55 against 1.89, and 1 s ahead (the next 20 s)
-/// 1.037× the true member's β against 1.117×.
+/// every 40 s from 100 s to 1180 s (28 fits), with the running estimate of the fits
+/// before against each fit alone. Measured: rms ln(σ_u²/true) 1.55 against 1.89, and
+/// 1 s ahead (the next 20 s) 1.037× the true member's β against 1.117×.
 #[test]
 fn a_headings_turn_rate_prior_narrows_its_fits() {
     let spec = heading_spec();
@@ -501,10 +503,7 @@ fn a_headings_turn_rate_prior_narrows_its_fits() {
             if !with_prior {
                 bank.drift = heading::DriftRecord::default();
             }
-            let mut regs = Regressors::new(*bank.projectors[0].layout());
-            for &v in &y[..end] {
-                regs.push(v);
-            }
+            let regs = record(bank, &y[..end]);
             assert!(
                 bank.refit(&regs, clean, YAW_NOISE_VAR, &mut beta),
                 "end {end}"
