@@ -10,6 +10,7 @@
 //! 1000 samples); the block means of white noise are white, with variance σ²/d.
 
 use super::cells;
+use super::shape_prior::ShapePrior;
 use super::spectrum::{self, Shape, GRID_LEN};
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -169,6 +170,10 @@ pub struct BlockFit {
     /// Memo of one fit: profile log-likelihood, scale, mean and the mean's variance of
     /// each shape (NaN: not yet).
     seen: Vec<(f64, f64, f64, f64)>,
+    /// The shape prior of the following fits ([`ShapePrior`]).
+    prior: ShapePrior,
+    /// The last fit's shape by its record alone ([`Self::free_shape`]).
+    free: Option<Shape>,
 }
 
 impl BlockFit {
@@ -188,6 +193,8 @@ impl BlockFit {
             phi: vec![0.0; blocks],
             prev: vec![0.0; blocks],
             seen: vec![(f64::NAN, 0.0, 0.0, 0.0); GRID_LEN],
+            prior: ShapePrior::default(),
+            free: None,
         }
     }
 
@@ -196,10 +203,24 @@ impl BlockFit {
         self.blocks * self.d
     }
 
+    /// The shape prior of the following fits (the default: none).
+    pub fn set_prior(&mut self, prior: ShapePrior) {
+        self.prior = prior;
+    }
+
+    /// The last fit's shape by its record alone (the likelihood's maximum without the
+    /// prior, which is what the prior's record is fed); None before a fit, or after one
+    /// that failed.
+    pub fn free_shape(&self) -> Option<Shape> {
+        self.free
+    }
+
     /// Fits the newest `window()` samples, `lag(k)` being the sample k steps back (0 =
     /// newest), with white noise of variance `noise_var`. None if the record is flat.
     /// `warm`: a grid point to climb from instead of the coarse pass (the previous fit of
-    /// the same sea: a tenth of the cost).
+    /// the same sea: a tenth of the cost). With a prior ([`Self::set_prior`]) the fit is
+    /// the penalised likelihood's maximum, climbed from the likelihood's own and from the
+    /// prior's centres.
     pub fn fit(
         &mut self,
         lag: impl Fn(usize) -> f64,
@@ -211,6 +232,7 @@ impl BlockFit {
             *y = block_mean(&lag, d, nb, b);
         }
         let block_noise = noise_var.max(0.0) / d as f64;
+        self.free = None;
         let var = spread(&self.y, block_noise)?;
         self.seen.fill((f64::NAN, 0.0, 0.0, 0.0));
         // Coarse pass ([`spectrum::for_each_coarse`]), unless warm.
@@ -229,6 +251,27 @@ impl BlockFit {
             |fit, i| fit.evaluate(i, var, block_noise).0,
             |i, f| spectrum::for_each_neighbour(i, axes_only, f),
         );
+        if !top.0.is_finite() {
+            return None;
+        }
+        self.free = Some(spectrum::grid_shape(top.1));
+        let prior = self.prior;
+        let top = if prior.is_active() {
+            let penalised = |fit: &mut Self, i: usize| {
+                fit.evaluate(i, var, block_noise).0 - prior.penalty(&spectrum::grid_shape(i))
+            };
+            let mut starts: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
+            starts[0] = (penalised(self, top.1), top.1);
+            for c in prior.centres().into_iter().flatten() {
+                let ll = penalised(self, c);
+                keep(&mut starts, ll, c);
+            }
+            climb(self, &starts, penalised, |i, f| {
+                spectrum::for_each_neighbour(i, axes_only, f)
+            })
+        } else {
+            top
+        };
         if !top.0.is_finite() {
             return None;
         }

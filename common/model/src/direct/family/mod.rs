@@ -23,6 +23,7 @@ pub mod deferred;
 pub mod heading;
 pub mod likelihood;
 pub mod project;
+pub mod shape_prior;
 pub mod spectrum;
 
 use super::regressors::Regressors;
@@ -92,6 +93,9 @@ pub struct FamilyBank {
     /// A heading's turn rate over its fits, kept across changes of sea state
     /// ([`heading::DriftPrior`]).
     drift: heading::DriftRecord,
+    /// A level channel's shape over its fits, kept across changes of sea state
+    /// ([`shape_prior`]).
+    shape: shape_prior::ShapePrior,
 }
 
 impl FamilyBank {
@@ -152,6 +156,7 @@ impl FamilyBank {
             last: None,
             fits: 0,
             drift: heading::DriftRecord::default(),
+            shape: shape_prior::ShapePrior::default(),
         })
     }
 
@@ -200,8 +205,9 @@ impl FamilyBank {
         k.min(self.projectors.len() - 1)
     }
 
-    /// A new sea: the next fit searches the whole grid (a heading's turn-rate prior
-    /// stays: the ship's steering does not change with the sea).
+    /// A new sea: the next fit searches the whole grid (a heading's turn-rate prior and
+    /// a level channel's shape prior stay: the ship's steering and what the channel does
+    /// with the waves do not change with the sea).
     pub fn forget(&mut self) {
         self.last = None;
         self.fits = 0;
@@ -256,9 +262,13 @@ impl FamilyBank {
         };
         let fitted = match &mut self.stages {
             Stages::Level(s) => {
+                s[k].set_prior(self.shape);
                 let Some(fit) = s[k].fit(&lag, noise_var, warm) else {
                     return false;
                 };
+                if let Some(free) = s[k].free_shape() {
+                    self.shape.push(&free);
+                }
                 Fitted::Level(fit)
             }
             Stages::Heading(s) => {

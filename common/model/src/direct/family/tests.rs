@@ -549,3 +549,54 @@ fn the_turn_rate_record_is_a_running_log_mean() {
     let two = p.penalty(0.002, 1e-4 * std::f64::consts::E.powi(2));
     assert!((two / one - 4.0).abs() < 1e-9, "{one} {two}");
 }
+
+/// The shape prior ([`shape_prior`]): fits of the shortest stage (40 s) of the rough
+/// preset's def_transverse, every 40 s from 40 s to 1180 s (29 fits), with the running
+/// shape of the fits before against each fit alone. Measured: rms ln(period/true) 0.045
+/// against 0.068, and 1 s ahead (the next 20 s) 1.041× the true shape's β against 1.052×.
+#[test]
+fn a_level_channels_shape_prior_narrows_its_short_fits() {
+    let truth = Shape::Gaussian {
+        period: 9.0,
+        alpha: 0.05,
+    };
+    let (scale2, noise_var) = (0.03f64.powi(2), 1e-6 + 0.0005f64.powi(2) / 12.0);
+    let mut bank = FamilyBank::new(&spec()).expect("family bank");
+    let n = 24_000;
+    let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, n, 7);
+    let clean = bank.window();
+    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    let p = bank.projector_for(clean);
+    assert!(bank.projectors[p].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    let mut score = |with_prior: bool, bank: &mut FamilyBank| -> (f64, f64) {
+        bank.shape = shape_prior::ShapePrior::default();
+        bank.forget();
+        let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
+        for end in (clean..=n - 400).step_by(800) {
+            if !with_prior {
+                bank.shape = shape_prior::ShapePrior::default();
+            }
+            let regs = record(bank, &y[..end]);
+            assert!(bank.refit(&regs, clean, noise_var, &mut beta), "end {end}");
+            let fit = bank.last().expect("a fit");
+            let e = match fit.shape {
+                Shape::Gaussian { period, .. } => (period / 9.0).ln(),
+                // A response member: its peak period stands for the period.
+                Shape::Response { tp, .. } => (tp / 9.0).ln(),
+            };
+            let range = end..end + 400;
+            let r = rms(&beta, &x, &y, 20, range.clone()) / rms(&exact, &x, &y, 20, range);
+            (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
+        }
+        ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+    };
+    let (alone_ln, alone_r) = score(false, &mut bank);
+    let (prior_ln, prior_r) = score(true, &mut bank);
+    eprintln!(
+        "rms ln(period / true): alone {alone_ln:.3}, with the prior {prior_ln:.3}; \
+         1 s ahead against the true shape: {alone_r:.3} and {prior_r:.3}"
+    );
+    assert!(prior_ln < 0.9 * alone_ln, "{prior_ln} vs {alone_ln}");
+    assert!(prior_r < alone_r, "{prior_r} vs {alone_r}");
+}
