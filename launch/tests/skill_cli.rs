@@ -290,6 +290,19 @@ fn a_headings_turn_rate_is_kept_across_a_change_of_sea_state() {
     assert_adapted(&rows, |_| 1.19);
 }
 
+/// Adaptation, seed 9 (held out when it was first measured), change at 200 s, def_mast:
+/// its sea changes only in scale, found 38 s late, and the first fits of the new sea took
+/// a JONSWAP response (Tp 16 s) for the Gaussian sea. A level channel's fits now carry a
+/// prior on their shape from the fits before (`family/shape_prior.rs`, capped at 3
+/// nats). Measured 1.12/1.16 (0.5/1.0 s); without the prior 1.22/1.34, which the bound
+/// rejects.
+#[test]
+fn a_level_channels_shape_is_kept_across_a_change_of_sea_state() {
+    let rows = adaptation(200, "9", "def_mast");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.25);
+}
+
 #[test]
 fn bad_arguments_are_input_errors() {
     for args in [
