@@ -481,6 +481,40 @@ fn a_heading_fit_finds_the_yaws_share_of_roll() {
     });
 }
 
+/// The prior tests' loop: fits of `clean` samples of `y` every 800 samples (40 s) from
+/// `clean` on, the bank's prior record cleared by `reset` before the first fit and, when
+/// not `with_prior`, before each (so each fit has its record alone); `score` gives each
+/// fit's log error and its β's error ratio on the next 400 samples. Their RMS.
+fn prior_scores(
+    bank: &mut FamilyBank,
+    y: &[f64],
+    clean: usize,
+    noise_var: f64,
+    with_prior: bool,
+    reset: impl Fn(&mut FamilyBank),
+    mut score: impl FnMut(
+        &likelihood::Fit,
+        &[[f64; MAX_REGRESSORS]; MAX_STEPS],
+        std::ops::Range<usize>,
+    ) -> (f64, f64),
+) -> (f64, f64) {
+    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    reset(bank);
+    bank.forget();
+    let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
+    for end in (clean..=y.len() - 400).step_by(800) {
+        if !with_prior {
+            reset(bank);
+        }
+        let regs = record(bank, &y[..end]);
+        assert!(bank.refit(&regs, clean, noise_var, &mut beta), "end {end}");
+        let fit = bank.last().expect("a fit");
+        let (e, r) = score(&fit, &beta, end..end + 400);
+        (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
+    }
+    ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+}
+
 /// The turn-rate prior ([`heading::DriftPrior`]): fits of 100 s of the same heading,
 /// every 40 s from 100 s to 1180 s (28 fits), with the running estimate of the fits
 /// before against each fit alone. Measured: rms ln(σ_u²/true) 1.55 against 1.89, and
@@ -494,30 +528,23 @@ fn a_headings_turn_rate_prior_narrows_its_fits() {
     let reference = project_yaw(&mut bank, None);
     let true_var = YAW_DRIFT.ratio * YAW_SCALE2;
     let clean = 2 * bank.window();
-    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    let mut score = |with_prior: bool, bank: &mut FamilyBank| -> (f64, f64) {
-        bank.drift = heading::DriftRecord::default();
-        bank.forget();
-        let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
-        for end in (clean..=n - 400).step_by(800) {
-            if !with_prior {
-                bank.drift = heading::DriftRecord::default();
-            }
-            let regs = record(bank, &y[..end]);
-            assert!(
-                bank.refit(&regs, clean, YAW_NOISE_VAR, &mut beta),
-                "end {end}"
-            );
-            let fit = bank.last().expect("a fit");
-            let drift = fit.drift.expect("a heading's fit has a drift");
-            let e = (drift.ratio * fit.scale2 / true_var).ln();
-            // The next 400 samples, 1 s ahead, against the true member's β.
-            let range = end..end + 400;
-            let r = rms_with(&spec, &beta, &x, &y, 20, range.clone())
-                / rms_with(&spec, &reference, &x, &y, 20, range);
-            (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
-        }
-        ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+    let reset = |bank: &mut FamilyBank| bank.drift = heading::DriftRecord::default();
+    let score = |with_prior: bool, bank: &mut FamilyBank| {
+        prior_scores(
+            bank,
+            &y,
+            clean,
+            YAW_NOISE_VAR,
+            with_prior,
+            reset,
+            |fit, beta, range| {
+                let drift = fit.drift.expect("a heading's fit has a drift");
+                let e = (drift.ratio * fit.scale2 / true_var).ln();
+                let r = rms_with(&spec, beta, &x, &y, 20, range.clone())
+                    / rms_with(&spec, &reference, &x, &y, 20, range);
+                (e, r)
+            },
+        )
     };
     let (alone_ln, alone_r) = score(false, &mut bank);
     let (prior_ln, prior_r) = score(true, &mut bank);
@@ -568,28 +595,27 @@ fn a_level_channels_shape_prior_narrows_its_short_fits() {
     let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
     let p = bank.projector_for(clean);
     assert!(bank.projectors[p].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
-    let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    let mut score = |with_prior: bool, bank: &mut FamilyBank| -> (f64, f64) {
-        bank.shape = shape_prior::ShapePrior::default();
-        bank.forget();
-        let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
-        for end in (clean..=n - 400).step_by(800) {
-            if !with_prior {
-                bank.shape = shape_prior::ShapePrior::default();
-            }
-            let regs = record(bank, &y[..end]);
-            assert!(bank.refit(&regs, clean, noise_var, &mut beta), "end {end}");
-            let fit = bank.last().expect("a fit");
-            let e = match fit.shape {
-                Shape::Gaussian { period, .. } => (period / 9.0).ln(),
-                // A response member: its peak period stands for the period.
-                Shape::Response { tp, .. } => (tp / 9.0).ln(),
-            };
-            let range = end..end + 400;
-            let r = rms(&beta, &x, &y, 20, range.clone()) / rms(&exact, &x, &y, 20, range);
-            (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
-        }
-        ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+    let reset = |bank: &mut FamilyBank| bank.shape = shape_prior::ShapePrior::default();
+    let score = |with_prior: bool, bank: &mut FamilyBank| {
+        prior_scores(
+            bank,
+            &y,
+            clean,
+            noise_var,
+            with_prior,
+            reset,
+            |fit, beta, range| {
+                let e = match fit.shape {
+                    Shape::Gaussian { period, .. } => (period / 9.0).ln(),
+                    // A response member: its peak period stands for the period.
+                    Shape::Response { tp, .. } => (tp / 9.0).ln(),
+                };
+                (
+                    e,
+                    rms(beta, &x, &y, 20, range.clone()) / rms(&exact, &x, &y, 20, range),
+                )
+            },
+        )
     };
     let (alone_ln, alone_r) = score(false, &mut bank);
     let (prior_ln, prior_r) = score(true, &mut bank);
