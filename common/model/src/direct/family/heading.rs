@@ -14,7 +14,7 @@
 #[cfg(doc)]
 use super::likelihood::block_correlation_stages;
 use super::likelihood::{
-    block_correlations, block_mean, climb, gls_loglik, keep, spread, Fit, Tables,
+    block_correlations, block_mean, climb, gls_loglik, keep, spread, Fit, LogMean, Tables,
 };
 use super::spectrum::{self, GRID_LEN, RESPONSE_LEN};
 use std::sync::Arc;
@@ -89,32 +89,24 @@ impl DriftPrior {
     }
 }
 
-/// The running estimate of a heading's turn rate over its fits ([`DriftPrior`]).
+/// The running estimate of a heading's turn rate over its fits ([`DriftPrior`]): the
+/// running mean of ln α_u and ln σ_u².
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DriftRecord {
-    ln_alpha: f64,
-    ln_var: f64,
-    fits: u32,
+    mean: LogMean<2>,
 }
 
 impl DriftRecord {
     /// Adds one fit's own turn rate (α_u, σ_u²); ignored unless both are positive.
     pub fn push(&mut self, alpha: f64, var: f64) {
-        if !(alpha > 0.0 && var > 0.0 && alpha.is_finite() && var.is_finite()) {
-            return;
-        }
-        let w = PRIOR_WEIGHT.max(1.0 / (f64::from(self.fits) + 1.0));
-        self.ln_alpha += w * (alpha.ln() - self.ln_alpha);
-        self.ln_var += w * (var.ln() - self.ln_var);
-        self.fits = self.fits.saturating_add(1);
+        self.mean.push([alpha.ln(), var.ln()], PRIOR_WEIGHT);
     }
 
     /// The prior for the next fit, once PRIOR_FITS fits have been seen.
     pub fn prior(&self) -> Option<DriftPrior> {
-        (self.fits >= PRIOR_FITS).then_some(DriftPrior {
-            ln_alpha: self.ln_alpha,
-            ln_var: self.ln_var,
-        })
+        self.mean
+            .after(PRIOR_FITS)
+            .map(|[ln_alpha, ln_var]| DriftPrior { ln_alpha, ln_var })
     }
 }
 

@@ -22,6 +22,7 @@
 //! the penalty), as the heading's turn-rate prior is ([`super::heading::DriftPrior`]):
 //! fed the shape the prior pulled, it would only ever confirm itself.
 
+use super::likelihood::LogMean;
 use super::spectrum::{self, Shape};
 
 /// Natural-log standard deviation of the prior on a Gaussian member's period and α.
@@ -46,33 +47,13 @@ const WEIGHT: f64 = 0.2;
 /// Fits of a kind seen before its running mean becomes a prior.
 const FITS: u32 = 3;
 
-/// The running log-mean of one kind's shape parameters: a Gaussian's (ln period, ln α,
-/// 0), a response member's (ln Tp, ln Tn, ln ζ).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct KindRecord {
-    ln: [f64; 3],
-    fits: u32,
-}
-
-impl KindRecord {
-    fn push(&mut self, ln: [f64; 3]) {
-        let w = WEIGHT.max(1.0 / (f64::from(self.fits) + 1.0));
-        for (m, x) in self.ln.iter_mut().zip(ln) {
-            *m += w * (x - *m);
-        }
-        self.fits = self.fits.saturating_add(1);
-    }
-
-    fn active(&self) -> bool {
-        self.fits >= FITS
-    }
-}
-
 /// The shape prior of a level channel's fits (see the module's doc).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ShapePrior {
-    gaussian: KindRecord,
-    response: KindRecord,
+    /// The running means of a Gaussian's (ln period, ln α, 0) and a response member's
+    /// (ln Tp, ln Tn, ln ζ).
+    gaussian: LogMean<3>,
+    response: LogMean<3>,
 }
 
 /// (is a response member, its log-parameters).
@@ -88,19 +69,17 @@ impl ShapePrior {
     /// positive and finite.
     pub fn push(&mut self, shape: &Shape) {
         let (response, ln) = log_parameters(shape);
-        if !ln.iter().all(|x| x.is_finite()) {
-            return;
-        }
-        if response {
-            self.response.push(ln);
+        let kind = if response {
+            &mut self.response
         } else {
-            self.gaussian.push(ln);
-        }
+            &mut self.gaussian
+        };
+        kind.push(ln, WEIGHT);
     }
 
     /// Whether the prior penalises anything yet.
     pub fn is_active(&self) -> bool {
-        self.gaussian.active() || self.response.active()
+        self.gaussian.after(FITS).is_some() || self.response.after(FITS).is_some()
     }
 
     /// −ln of the prior (up to a constant, 0 at its centre) of a member of `shape`,
@@ -115,12 +94,12 @@ impl ShapePrior {
         } else {
             &self.gaussian
         };
-        if !own.active() {
+        let Some(centre) = own.after(FITS) else {
             return CAP;
-        }
+        };
         // A Gaussian's (period, α); a response member's ship part (Tn, ζ), not its Tp.
         let (k, sd) = if response { (1, SD_SHIP) } else { (0, SD) };
-        let (a, b) = (ln[k] - own.ln[k], ln[k + 1] - own.ln[k + 1]);
+        let (a, b) = (ln[k] - centre[k], ln[k + 1] - centre[k + 1]);
         (0.5 * (a * a + b * b) / (sd * sd)).min(CAP)
     }
 
@@ -133,20 +112,18 @@ impl ShapePrior {
                 .round()
                 .clamp(0.0, (a.2 - 1) as f64) as usize
         };
-        let g = &self.gaussian;
-        let r = &self.response;
         [
-            g.active().then(|| {
+            self.gaussian.after(FITS).map(|g| {
                 spectrum::gaussian_index(
-                    near(spectrum::PERIOD_AXIS, g.ln[0]),
-                    near(spectrum::ALPHA_AXIS, g.ln[1]),
+                    near(spectrum::PERIOD_AXIS, g[0]),
+                    near(spectrum::ALPHA_AXIS, g[1]),
                 )
             }),
-            r.active().then(|| {
+            self.response.after(FITS).map(|r| {
                 spectrum::index(
-                    near(spectrum::TP_AXIS, r.ln[0]),
-                    near(spectrum::TN_AXIS, r.ln[1]),
-                    near(spectrum::ZETA_AXIS, r.ln[2]),
+                    near(spectrum::TP_AXIS, r[0]),
+                    near(spectrum::TN_AXIS, r[1]),
+                    near(spectrum::ZETA_AXIS, r[2]),
                 )
             }),
         ]

@@ -201,21 +201,42 @@ fn a_fit_of_fifty_seconds_predicts_near_the_true_seas_projection() {
     }
 }
 
+/// The rough preset's def_transverse: the paper's Gaussian correlation (9 s, α 0.05) at
+/// σ 0.03°, in white noise of 0.001° and the 0.0005° quantum's.
+const TRANSVERSE: Shape = Shape::Gaussian {
+    period: 9.0,
+    alpha: 0.05,
+};
+const TRANSVERSE_SCALE2: f64 = 0.03 * 0.03;
+const TRANSVERSE_NOISE_VAR: f64 = 1e-6 + 0.0005 * 0.0005 / 12.0;
+
+/// β of the true TRANSVERSE sea projected as the bank projects a fit of `clean` samples.
+fn transverse_projection(
+    bank: &mut FamilyBank,
+    clean: usize,
+) -> Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]> {
+    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    let p = bank.projector_for(clean);
+    assert!(bank.projectors[p].project(
+        &TRANSVERSE,
+        TRANSVERSE_SCALE2,
+        TRANSVERSE_NOISE_VAR,
+        0.0,
+        0.0,
+        &mut exact
+    ));
+    exact
+}
+
 /// A sea of the paper's Gaussian correlation (the rough preset's def_transverse: σ 0.03°,
 /// α 0.05, 9 s) is fitted by the Gaussian sub-family, from 50 s and from the longest
 /// stage's 100 s, and predicts near the true shape's projection.
 #[test]
 fn a_gaussian_sea_is_fitted_by_the_gaussian_members() {
-    let truth = Shape::Gaussian {
-        period: 9.0,
-        alpha: 0.05,
-    };
-    let (scale2, noise_var) = (0.03f64.powi(2), 1e-6 + 0.0005f64.powi(2) / 12.0);
+    let (truth, scale2, noise_var) = (TRANSVERSE, TRANSVERSE_SCALE2, TRANSVERSE_NOISE_VAR);
     let mut bank = FamilyBank::new(&spec()).expect("family bank");
     let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, 30_000, 5);
-    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    let p = bank.projector_for(FIFTY_S);
-    assert!(bank.projectors[p].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
+    let exact = transverse_projection(&mut bank, FIFTY_S);
     let reference: Vec<f64> = [10, 20]
         .iter()
         .map(|h| rms(&exact, &x, &y, *h, 10_000..30_000))
@@ -482,37 +503,39 @@ fn a_heading_fit_finds_the_yaws_share_of_roll() {
 }
 
 /// The prior tests' loop: fits of `clean` samples of `y` every 800 samples (40 s) from
-/// `clean` on, the bank's prior record cleared by `reset` before the first fit and, when
-/// not `with_prior`, before each (so each fit has its record alone); `score` gives each
-/// fit's log error and its β's error ratio on the next 400 samples. Their RMS.
+/// `clean` on, twice: with the bank's prior record cleared by `reset` before each fit (so
+/// each fit has its record alone), then cleared once before the first. `score` gives each
+/// fit's log error and its β's error ratio on the next 400 samples. Their RMS, alone and
+/// with the prior.
 fn prior_scores(
     bank: &mut FamilyBank,
     y: &[f64],
     clean: usize,
     noise_var: f64,
-    with_prior: bool,
     reset: impl Fn(&mut FamilyBank),
     mut score: impl FnMut(
         &likelihood::Fit,
         &[[f64; MAX_REGRESSORS]; MAX_STEPS],
         std::ops::Range<usize>,
     ) -> (f64, f64),
-) -> (f64, f64) {
+) -> [(f64, f64); 2] {
     let mut beta = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    reset(bank);
-    bank.forget();
-    let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
-    for end in (clean..=y.len() - 400).step_by(800) {
-        if !with_prior {
-            reset(bank);
+    [false, true].map(|with_prior| {
+        reset(bank);
+        bank.forget();
+        let (mut ln_err2, mut ratio2, mut fits) = (0.0, 0.0, 0.0);
+        for end in (clean..=y.len() - 400).step_by(800) {
+            if !with_prior {
+                reset(bank);
+            }
+            let regs = record(bank, &y[..end]);
+            assert!(bank.refit(&regs, clean, noise_var, &mut beta), "end {end}");
+            let fit = bank.last().expect("a fit");
+            let (e, r) = score(&fit, &beta, end..end + 400);
+            (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
         }
-        let regs = record(bank, &y[..end]);
-        assert!(bank.refit(&regs, clean, noise_var, &mut beta), "end {end}");
-        let fit = bank.last().expect("a fit");
-        let (e, r) = score(&fit, &beta, end..end + 400);
-        (ln_err2, ratio2, fits) = (ln_err2 + e * e, ratio2 + r * r, fits + 1.0);
-    }
-    ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+        ((ln_err2 / fits).sqrt(), (ratio2 / fits).sqrt())
+    })
 }
 
 /// The turn-rate prior ([`heading::DriftPrior`]): fits of 100 s of the same heading,
@@ -529,25 +552,20 @@ fn a_headings_turn_rate_prior_narrows_its_fits() {
     let true_var = YAW_DRIFT.ratio * YAW_SCALE2;
     let clean = 2 * bank.window();
     let reset = |bank: &mut FamilyBank| bank.drift = heading::DriftRecord::default();
-    let score = |with_prior: bool, bank: &mut FamilyBank| {
-        prior_scores(
-            bank,
-            &y,
-            clean,
-            YAW_NOISE_VAR,
-            with_prior,
-            reset,
-            |fit, beta, range| {
-                let drift = fit.drift.expect("a heading's fit has a drift");
-                let e = (drift.ratio * fit.scale2 / true_var).ln();
-                let r = rms_with(&spec, beta, &x, &y, 20, range.clone())
-                    / rms_with(&spec, &reference, &x, &y, 20, range);
-                (e, r)
-            },
-        )
-    };
-    let (alone_ln, alone_r) = score(false, &mut bank);
-    let (prior_ln, prior_r) = score(true, &mut bank);
+    let [(alone_ln, alone_r), (prior_ln, prior_r)] = prior_scores(
+        &mut bank,
+        &y,
+        clean,
+        YAW_NOISE_VAR,
+        reset,
+        |fit, beta, range| {
+            let drift = fit.drift.expect("a heading's fit has a drift");
+            let e = (drift.ratio * fit.scale2 / true_var).ln();
+            let r = rms_with(&spec, beta, &x, &y, 20, range.clone())
+                / rms_with(&spec, &reference, &x, &y, 20, range);
+            (e, r)
+        },
+    );
     eprintln!(
         "rms ln(σ_u² / true): alone {alone_ln:.2}, with the prior {prior_ln:.2}; \
          1 s ahead against the true member: {alone_r:.3} and {prior_r:.3}"
@@ -583,42 +601,30 @@ fn the_turn_rate_record_is_a_running_log_mean() {
 /// against 0.068, and 1 s ahead (the next 20 s) 1.041× the true shape's β against 1.052×.
 #[test]
 fn a_level_channels_shape_prior_narrows_its_short_fits() {
-    let truth = Shape::Gaussian {
-        period: 9.0,
-        alpha: 0.05,
-    };
-    let (scale2, noise_var) = (0.03f64.powi(2), 1e-6 + 0.0005f64.powi(2) / 12.0);
+    let noise_var = TRANSVERSE_NOISE_VAR;
     let mut bank = FamilyBank::new(&spec()).expect("family bank");
-    let n = 24_000;
-    let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, n, 7);
+    let (x, y) = sea_of(&TRANSVERSE, TRANSVERSE_SCALE2, noise_var, 0.02, 24_000, 7);
     let clean = bank.window();
-    let mut exact = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
-    let p = bank.projector_for(clean);
-    assert!(bank.projectors[p].project(&truth, scale2, noise_var, 0.0, 0.0, &mut exact));
+    let exact = transverse_projection(&mut bank, clean);
     let reset = |bank: &mut FamilyBank| bank.shape = shape_prior::ShapePrior::default();
-    let score = |with_prior: bool, bank: &mut FamilyBank| {
-        prior_scores(
-            bank,
-            &y,
-            clean,
-            noise_var,
-            with_prior,
-            reset,
-            |fit, beta, range| {
-                let e = match fit.shape {
-                    Shape::Gaussian { period, .. } => (period / 9.0).ln(),
-                    // A response member: its peak period stands for the period.
-                    Shape::Response { tp, .. } => (tp / 9.0).ln(),
-                };
-                (
-                    e,
-                    rms(beta, &x, &y, 20, range.clone()) / rms(&exact, &x, &y, 20, range),
-                )
-            },
-        )
-    };
-    let (alone_ln, alone_r) = score(false, &mut bank);
-    let (prior_ln, prior_r) = score(true, &mut bank);
+    let [(alone_ln, alone_r), (prior_ln, prior_r)] = prior_scores(
+        &mut bank,
+        &y,
+        clean,
+        noise_var,
+        reset,
+        |fit, beta, range| {
+            let e = match fit.shape {
+                Shape::Gaussian { period, .. } => (period / 9.0).ln(),
+                // A response member: its peak period stands for the period.
+                Shape::Response { tp, .. } => (tp / 9.0).ln(),
+            };
+            (
+                e,
+                rms(beta, &x, &y, 20, range.clone()) / rms(&exact, &x, &y, 20, range),
+            )
+        },
+    );
     eprintln!(
         "rms ln(period / true): alone {alone_ln:.3}, with the prior {prior_ln:.3}; \
          1 s ahead against the true shape: {alone_r:.3} and {prior_r:.3}"
