@@ -290,6 +290,20 @@ fn a_headings_turn_rate_is_kept_across_a_change_of_sea_state() {
     assert_adapted(&rows, |_| 1.19);
 }
 
+/// Adaptation, seed 30, change at 200 s, yaw: the first fits of the run (50 s records)
+/// saw almost none of the turn rate's variance (1/300 of it), and the prior's centre, a
+/// geometric mean then, stayed at a fraction of the truth long after the records showed
+/// it, so the fits after the change were held at too quiet a turn rate. The centre is now
+/// the arithmetic mean of the fits' σ_u² times `heading::DRIFT_VAR_BIAS`. Measured
+/// 1.06/1.09 (0.5/1.0 s); with the geometric mean 1.18/1.28 and with the arithmetic mean
+/// alone 1.10/1.15, which the bound rejects.
+#[test]
+fn a_headings_turn_rate_prior_is_not_held_down_by_quiet_records() {
+    let rows = adaptation(200, "30", "yaw");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.14);
+}
+
 /// Adaptation, seed 9 (held out when it was first measured), change at 200 s, def_mast:
 /// its sea changes only in scale, found 38 s late, and the first fits of the new sea took
 /// a JONSWAP response (Tp 16 s) for the Gaussian sea. A level channel's fits now carry a

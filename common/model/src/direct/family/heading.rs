@@ -14,7 +14,7 @@
 #[cfg(doc)]
 use super::likelihood::block_correlation_stages;
 use super::likelihood::{
-    block_correlations, block_mean, climb, gls_loglik, keep, spread, Fit, LogMean, Tables,
+    block_correlations, block_mean, climb, gls_loglik, keep, spread, Fit, RunningMean, Tables,
 };
 use super::spectrum::{self, GRID_LEN, RESPONSE_LEN};
 use std::sync::Arc;
@@ -56,17 +56,41 @@ const PRIOR_SD: f64 = 0.5;
 const PRIOR_WEIGHT: f64 = 0.2;
 /// Fits seen before the running estimate becomes a prior.
 const PRIOR_FITS: u32 = 3;
+/// The prior's σ_u² is the running arithmetic mean of the fits' own σ_u² times this.
+///
+/// Why a mean of σ_u² and not of its log, and why more than the mean: a record of
+/// 50–100 s holds two to four of the turn rate's correlation times, and the mean turn
+/// rate, fitted with it, takes the slow part of the turn rate's excursion with it; so each
+/// fit sees less of σ_u² than there is, and where the record happens to be a quiet spell
+/// it sees almost none. The rough preset's steady yaw, 1200 s, seeds 1–3 (σ_u² 2.5·10⁻³
+/// (°/s)²): the fits' σ_u² had an arithmetic mean of 0.69–0.82× the truth and a geometric
+/// mean of 0.50–0.61×; the first fits of a run (50 s records) saw as little as 1/300 of
+/// it (moderate → rough at 200 s, seed 30). The turn rate itself (simulated alone, seeds
+/// 1, 2, 30, 1200 s): its variance about each 100 s record's mean averaged 0.57–0.72×
+/// σ_u². The
+/// geometric mean, which a few such spells pull down by orders of magnitude, centred the
+/// prior at half the truth; the prior then held the fits after a change of sea state
+/// at a turn rate too quiet for the new record (seed 30 at 200 s: 1.28× the limit at
+/// 1 s, 1.15× with the arithmetic mean, 1.09× with this factor). Measured in the
+/// adaptation table's yaw (seeds 1–12 / 13–24 / 25–36, 48 ratios each, pooled RMS and
+/// within 1.2×): the geometric mean 1.043 / 1.080 / 1.058 and 136 of 144; the
+/// arithmetic mean ×1 1.040 / 1.075 / 1.045, 138; ×1.5 (kept) 1.032 / 1.068 / 1.044, 140;
+/// ×2 1.034 / 1.064 / 1.043, 140; ×3 1.033 / 1.067 / 1.048, 140. ×1.5 centres the prior
+/// nearest the truth (1.03–1.23× on the steady runs above).
+pub const DRIFT_VAR_BIAS: f64 = 1.5;
 
 /// A prior on a heading's turn rate from the fits before: about the running mean of
-/// their ln α_u and ln σ_u² (the turn rate's own variance, ρ·σ_x², which a change of sea
-/// state does not move), [`PRIOR_SD`] wide.
+/// their ln α_u and the running mean of their σ_u² (the turn rate's own variance, ρ·σ_x²,
+/// which a change of sea state does not move) times [`DRIFT_VAR_BIAS`], [`PRIOR_SD`] wide
+/// in the logs.
 ///
 /// Why: a record of 50–100 s holds two or three of the turn rate's excursions (its
 /// correlation time is tens of seconds), so each fit's drift scattered over a factor of
 /// a hundred in σ_u² and sixteen in α_u (the rough preset's yaw, seed 12: σ_u 0.006–0.10
 /// °/s for the true 0.05), and at 1 s ahead the drift moves a heading as much as the
 /// waves do. With the true drift imposed the bank's β alone went from 1.107/1.164× the
-/// limit at 0.5/1.0 s to 1.017/1.032× (that run, 150–400 s); with this prior 1.030/1.060×.
+/// limit at 0.5/1.0 s to 1.017/1.032× (that run, 150–400 s); with this prior 1.030/1.060×
+/// (with the geometric mean of σ_u², before DRIFT_VAR_BIAS).
 /// The running estimate is fed each fit's drift by its record alone
 /// ([`IncrementFit::free_drift`]), not the drift the prior pulled: fed the pulled one,
 /// the first fits' σ_u of 0.003 °/s held every later fit near it (moderate → rough at
@@ -90,23 +114,29 @@ impl DriftPrior {
 }
 
 /// The running estimate of a heading's turn rate over its fits ([`DriftPrior`]): the
-/// running mean of ln α_u and ln σ_u².
+/// running mean of ln α_u and of σ_u².
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DriftRecord {
-    mean: LogMean<2>,
+    mean: RunningMean<2>,
 }
 
 impl DriftRecord {
-    /// Adds one fit's own turn rate (α_u, σ_u²); ignored unless both are positive.
+    /// Adds one fit's own turn rate (α_u, σ_u²); ignored unless both are positive and
+    /// finite.
     pub fn push(&mut self, alpha: f64, var: f64) {
-        self.mean.push([alpha.ln(), var.ln()], PRIOR_WEIGHT);
+        if var > 0.0 {
+            self.mean.push([alpha.ln(), var], PRIOR_WEIGHT);
+        }
     }
 
     /// The prior for the next fit, once PRIOR_FITS fits have been seen.
     pub fn prior(&self) -> Option<DriftPrior> {
         self.mean
             .after(PRIOR_FITS)
-            .map(|[ln_alpha, ln_var]| DriftPrior { ln_alpha, ln_var })
+            .map(|[ln_alpha, var]| DriftPrior {
+                ln_alpha,
+                ln_var: (DRIFT_VAR_BIAS * var).ln(),
+            })
     }
 }
 

@@ -420,42 +420,41 @@ pub(super) fn gls_loglik(
     (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
 }
 
-/// The running mean of N parameters' natural logs over fits, each fit's weight `weight`
-/// (or 1/(fits + 1) while that is larger: the plain mean of the first 1/`weight` fits).
-/// Shared by a heading's turn-rate prior and a level channel's shape prior, which are the
-/// same estimate of different parameters.
+/// The running mean of N values over fits, each fit's weight `weight` (or 1/(fits + 1)
+/// while that is larger: the plain mean of the first 1/`weight` fits). Shared by a
+/// heading's turn-rate prior (ln α_u, and σ_u² itself) and a level channel's shape prior
+/// (its parameters' logs), which are the same estimate of different parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct LogMean<const N: usize> {
-    ln: [f64; N],
+pub(super) struct RunningMean<const N: usize> {
+    mean: [f64; N],
     fits: u32,
 }
 
-impl<const N: usize> Default for LogMean<N> {
+impl<const N: usize> Default for RunningMean<N> {
     fn default() -> Self {
-        LogMean {
-            ln: [0.0; N],
+        RunningMean {
+            mean: [0.0; N],
             fits: 0,
         }
     }
 }
 
-impl<const N: usize> LogMean<N> {
-    /// Adds one fit's logs; ignored unless all are finite (the parameters positive and
-    /// finite).
-    pub(super) fn push(&mut self, ln: [f64; N], weight: f64) {
-        if !ln.iter().all(|x| x.is_finite()) {
+impl<const N: usize> RunningMean<N> {
+    /// Adds one fit's values; ignored unless all are finite.
+    pub(super) fn push(&mut self, values: [f64; N], weight: f64) {
+        if !values.iter().all(|x| x.is_finite()) {
             return;
         }
         let w = weight.max(1.0 / (f64::from(self.fits) + 1.0));
-        for (m, x) in self.ln.iter_mut().zip(ln) {
+        for (m, x) in self.mean.iter_mut().zip(values) {
             *m += w * (x - *m);
         }
         self.fits = self.fits.saturating_add(1);
     }
 
-    /// The mean logs, once at least `fits` fits have been added.
+    /// The means, once at least `fits` fits have been added.
     pub(super) fn after(&self, fits: u32) -> Option<[f64; N]> {
-        (self.fits >= fits).then_some(self.ln)
+        (self.fits >= fits).then_some(self.mean)
     }
 }
 

@@ -22,7 +22,7 @@
 //! the penalty), as the heading's turn-rate prior is ([`super::heading::DriftPrior`]):
 //! fed the shape the prior pulled, it would only ever confirm itself.
 
-use super::likelihood::LogMean;
+use super::likelihood::RunningMean;
 use super::spectrum::{self, Shape};
 
 /// Natural-log standard deviation of the prior on a Gaussian member's period and α.
@@ -52,8 +52,8 @@ const FITS: u32 = 3;
 pub struct ShapePrior {
     /// The running means of a Gaussian's (ln period, ln α, 0) and a response member's
     /// (ln Tp, ln Tn, ln ζ).
-    gaussian: LogMean<3>,
-    response: LogMean<3>,
+    gaussian: RunningMean<3>,
+    response: RunningMean<3>,
 }
 
 /// (is a response member, its log-parameters).

@@ -540,8 +540,10 @@ fn prior_scores(
 
 /// The turn-rate prior ([`heading::DriftPrior`]): fits of 100 s of the same heading,
 /// every 40 s from 100 s to 1180 s (28 fits), with the running estimate of the fits
-/// before against each fit alone. Measured: rms ln(σ_u²/true) 1.55 against 1.89, and
-/// 1 s ahead (the next 20 s) 1.037× the true member's β against 1.117×.
+/// before against each fit alone. Measured: rms ln(σ_u²/true) 1.00 against 1.89, and
+/// 1 s ahead (the next 20 s) 1.018× the true member's β against 1.117× (with the
+/// geometric mean of the fits' σ_u² as the prior's centre, before
+/// [`heading::DRIFT_VAR_BIAS`]: 1.55 and 1.037×, which the first bound rejects).
 #[test]
 fn a_headings_turn_rate_prior_narrows_its_fits() {
     let spec = heading_spec();
@@ -570,15 +572,16 @@ fn a_headings_turn_rate_prior_narrows_its_fits() {
         "rms ln(σ_u² / true): alone {alone_ln:.2}, with the prior {prior_ln:.2}; \
          1 s ahead against the true member: {alone_r:.3} and {prior_r:.3}"
     );
-    assert!(prior_ln < 0.9 * alone_ln, "{prior_ln} vs {alone_ln}");
+    assert!(prior_ln < 0.7 * alone_ln, "{prior_ln} vs {alone_ln}");
     assert!(prior_r < alone_r - 0.04, "{prior_r} vs {alone_r}");
 }
 
-/// The running estimate becomes a prior after three fits, is their geometric mean until
-/// then, and ignores turn rates that are not positive and finite; the prior's penalty is
-/// 0 at its centre and grows as the square of the log distance.
+/// The running estimate becomes a prior after three fits: the geometric mean of their
+/// α_u, the arithmetic mean of their σ_u² times the bias factor; it ignores turn rates
+/// that are not positive and finite; the prior's penalty is 0 at its centre and grows as
+/// the square of the log distance.
 #[test]
-fn the_turn_rate_record_is_a_running_log_mean() {
+fn the_turn_rate_record_is_a_running_mean() {
     let mut r = heading::DriftRecord::default();
     r.push(0.001, 1e-3);
     r.push(0.004, 1e-5);
@@ -588,10 +591,11 @@ fn the_turn_rate_record_is_a_running_log_mean() {
     r.push(0.002, 1e-4);
     let p = r.prior().expect("a prior after three fits");
     assert!((p.ln_alpha - 0.002f64.ln()).abs() < 1e-12, "{p:?}");
-    assert!((p.ln_var - 1e-4f64.ln()).abs() < 1e-12, "{p:?}");
-    assert!(p.penalty(0.002, 1e-4) < 1e-12);
-    let one = p.penalty(0.002 * std::f64::consts::E, 1e-4);
-    let two = p.penalty(0.002, 1e-4 * std::f64::consts::E.powi(2));
+    let centre = heading::DRIFT_VAR_BIAS * (1e-3 + 1e-5 + 1e-4) / 3.0;
+    assert!((p.ln_var - centre.ln()).abs() < 1e-12, "{p:?}");
+    assert!(p.penalty(0.002, centre) < 1e-12);
+    let one = p.penalty(0.002 * std::f64::consts::E, centre);
+    let two = p.penalty(0.002, centre * std::f64::consts::E.powi(2));
     assert!((two / one - 4.0).abs() < 1e-9, "{one} {two}");
 }
 
