@@ -304,6 +304,19 @@ fn a_headings_turn_rate_prior_is_not_held_down_by_quiet_records() {
     assert_adapted(&rows, |_| 1.14);
 }
 
+/// Adaptation, seed 44 (one of the held-out seeds 37–48), change at 250 s, roll: the 50 s
+/// fit of the new sea took half its scale from a quiet spell, the next wave group read as
+/// a second change to the family bank's detector, and the bank's record restarted, so the
+/// scored minute was the short bank's. The detector now arms only once the record is as
+/// long as the longest stage. Measured 1.08/1.15 (0.5/1.0 s); armed from the first fit
+/// 1.40/1.73, which the bound rejects.
+#[test]
+fn the_family_banks_detector_waits_for_a_full_record() {
+    let rows = adaptation(250, "44", "roll");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.25);
+}
+
 /// Adaptation, seed 9 (held out when it was first measured), change at 200 s, def_mast:
 /// its sea changes only in scale, found 38 s late, and the first fits of the new sea took
 /// a JONSWAP response (Tp 16 s) for the Gaussian sea. A level channel's fits now carry a

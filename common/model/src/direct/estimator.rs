@@ -1020,7 +1020,16 @@ impl DirectEstimator {
         if r.weight < 1.0 - (-1.0f64).exp() || !r.mean.is_finite() {
             return false;
         }
-        if r.mean <= FAMILY_CONSISTENT {
+        // Armed only once the record of the current sea is as long as the longest stage.
+        // Why: a fit of 40–90 s misjudges the sea's scale as often as its shape (a quiet
+        // spell of wave groups), and the next group then reads as a change: moderate →
+        // rough at 250 s, seed 44, roll: the 50 s fit's scale was half the sea's, the
+        // bank "detected" a second change 60 s after the first, restarted its record, and
+        // the scored minute was the short bank's (1.40/1.73× the limit at 0.5/1.0 s).
+        let mature = self.family.as_ref().is_some_and(|b| {
+            ((self.t + 1).saturating_sub(self.clean_from) as usize) >= b.longest_window()
+        });
+        if mature && r.mean <= FAMILY_CONSISTENT {
             self.family_consistent = true;
         }
         self.family_consistent && r.mean > FAMILY_CHANGE_RATIO

@@ -124,6 +124,7 @@ pub enum Installed {
 
 pub struct DeferredBank {
     window: usize,
+    longest: usize,
     regressors: usize,
     mode: Mode,
     pending: Option<Pending>,
@@ -138,9 +139,11 @@ impl DeferredBank {
         let bank = FamilyBank::new(spec)?;
         let window = bank.window();
         let regressors = bank.regressors();
-        let capacity = bank.longest_window().min(MAX_SPAN);
+        let longest = bank.longest_window();
+        let capacity = longest.min(MAX_SPAN);
         Some(DeferredBank {
             window,
+            longest,
             regressors,
             mode: Mode::Inline(Box::new(Slot {
                 bank,
@@ -224,6 +227,11 @@ impl DeferredBank {
     /// Samples of clean record the first fit needs.
     pub fn window(&self) -> usize {
         self.window
+    }
+
+    /// Samples of record the longest stage fits.
+    pub fn longest_window(&self) -> usize {
+        self.longest
     }
 
     /// Regressors of φ's prefix that the bank's β covers.
