@@ -4,12 +4,13 @@
 # on the 60-120 s after the change (the "within 1.2x the new limit in <= 60 s"),
 # for seeds 1-12 (the seeds the adaptation choices were measured on), seeds 13-24 and
 # 25-36 (held out until the centre of the heading's turn-rate prior, measured on seeds
-# 1-36) and seeds 37-48 (held out until the family bank's detector was made to wait for a full record, found on seed 44). A markdown table
-# per seed set and change time: angle/limit at 0.5/1.0 s per channel and seed, of the
-# direct model and (in brackets) of the oracle, the new sea's own Wiener predictor from
-# the 55 s after the change's fade (`--model oracle`: how far the window's luck moves even
-# the ideal predictor), and how many of the ratios per channel are within 1.2 of the
-# limit, and within 1.2 of the oracle's; then the totals. About 5 minutes on 2 cores.
+# 1-36) and seeds 37-48 (held out until the family bank's detector was made to wait for
+# a full record, found on seed 44). A markdown table per seed set and change time:
+# angle/limit at 0.5/1.0 s per channel and seed, of the direct model and (in brackets)
+# of the oracle, the new sea's own Wiener predictor from the 55 s after the change's
+# fade (`--model oracle`: how far the window's luck moves even the ideal predictor), and
+# how many of the ratios per channel are within 1.2 of the limit, and within 1.2 of the
+# oracle's; then the totals. About 15 minutes on 2 cores.
 #
 #   launch/adaptation-table.sh                 # writes docs/adaptation-table.md
 #   SEEDS="1 2" TUNE=family_s=0 launch/adaptation-table.sh /tmp/off.md   # one seed set, the family bank off

@@ -67,10 +67,9 @@ const PRIOR_FITS: u32 = 3;
 /// mean of 0.50–0.61×; the first fits of a run (50 s records) saw as little as 1/300 of
 /// it (moderate → rough at 200 s, seed 30). The turn rate itself (simulated alone, seeds
 /// 1, 2, 30, 1200 s): its variance about each 100 s record's mean averaged 0.57–0.72×
-/// σ_u². The
-/// geometric mean, which a few such spells pull down by orders of magnitude, centred the
-/// prior at half the truth; the prior then held the fits after a change of sea state
-/// at a turn rate too quiet for the new record (seed 30 at 200 s: 1.28× the limit at
+/// σ_u². The geometric mean, which a few such spells pull down by orders of magnitude,
+/// centred the prior at half the truth; the prior then held the fits after a change of
+/// sea state at a turn rate too quiet for the new record (seed 30 at 200 s: 1.28× the limit at
 /// 1 s, 1.15× with the arithmetic mean, 1.09× with this factor). Measured in the
 /// adaptation table's yaw (seeds 1–12 / 13–24 / 25–36, 48 ratios each, pooled RMS and
 /// within 1.2×): the geometric mean 1.043 / 1.080 / 1.058 and 136 of 144; the
