@@ -323,7 +323,7 @@ pub struct IncrementFit {
     y: Vec<f64>,
     gamma: Vec<f64>,
     phi: Vec<f64>,
-    prev: Vec<f64>,
+    scratch: Vec<f64>,
     memo: Memo,
 }
 
@@ -346,7 +346,7 @@ impl IncrementFit {
             y: vec![0.0; blocks - 1],
             gamma: vec![0.0; blocks - 1],
             phi: vec![0.0; blocks - 1],
-            prev: vec![0.0; blocks - 1],
+            scratch: vec![0.0; 2 * (blocks - 1)],
             memo: Memo::new(),
         }
     }
@@ -633,6 +633,6 @@ impl IncrementFit {
         if self.gamma.len() > 1 {
             self.gamma[1] -= block_noise;
         }
-        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.prev)
+        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.scratch)
     }
 }

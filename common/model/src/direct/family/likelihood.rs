@@ -12,6 +12,7 @@
 use super::cells;
 use super::shape_prior::ShapePrior;
 use super::spectrum::{self, Shape, GRID_LEN};
+use crate::direct::rls::dot;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// One stage's tables: the grid's block-mean correlations r_d(k), k < blocks, at unit
@@ -166,7 +167,7 @@ pub struct BlockFit {
     y: Vec<f64>,
     gamma: Vec<f64>,
     phi: Vec<f64>,
-    prev: Vec<f64>,
+    scratch: Vec<f64>,
     /// Memo of one fit: profile log-likelihood, scale, mean and the mean's variance of
     /// each shape (NaN: not yet).
     seen: Vec<(f64, f64, f64, f64)>,
@@ -191,7 +192,7 @@ impl BlockFit {
             y: vec![0.0; blocks],
             gamma: vec![0.0; blocks],
             phi: vec![0.0; blocks],
-            prev: vec![0.0; blocks],
+            scratch: vec![0.0; 2 * blocks],
             seen: vec![(f64::NAN, 0.0, 0.0, 0.0); GRID_LEN],
             prior: ShapePrior::default(),
             free: None,
@@ -350,7 +351,7 @@ impl BlockFit {
             *g = c * x;
         }
         self.gamma[0] += block_noise;
-        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.prev)
+        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.scratch)
     }
 }
 
@@ -374,47 +375,86 @@ pub(super) fn spread(y: &[f64], block_noise: f64) -> Option<f64> {
 /// Exact Gaussian log-likelihood (constants dropped) of `y` under the Toeplitz covariance
 /// `g` (g.len() ≥ y.len()) with the mean profiled out by generalised least squares: (log
 /// likelihood, Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), μ̂, Var μ̂ = 1/(1ᵀΓ⁻¹1)). Durbin–Levinson: the
-/// innovations of y and of the vector of ones whiten both at once, O(n²); `phi` and
-/// `prev` are scratch of y's length.
+/// innovations of y and of the vector of ones whiten both at once, O(n²); `phi` is scratch
+/// of y's length, `scratch` of twice it.
+///
+/// Why written this way: it is most of a fit's cost (a fit evaluates it for hundreds of
+/// shapes), and each order's two sums are chains of dependent adds. Held as reversed
+/// copies of g and y, they are forward dot products with [`dot`]'s four partial
+/// sums; the order-k coefficients are updated in place pairwise (no copy of the previous
+/// order); Σφ (the innovation of the ones) follows from Σφ of the order before, and the
+/// log-determinant is the logarithm of a product of the innovation variances, taken when
+/// the product nears the ends of the floating-point range, not a logarithm per order.
 pub(super) fn gls_loglik(
     g: &[f64],
     y: &[f64],
     phi: &mut [f64],
-    prev: &mut [f64],
+    scratch: &mut [f64],
 ) -> (f64, f64, f64, f64) {
     let bad = (f64::NEG_INFINITY, f64::INFINITY, 0.0, 0.0);
     let nb = y.len();
+    if nb == 0 || g.len() < nb || phi.len() < nb || scratch.len() < 2 * nb {
+        return bad;
+    }
+    // gr[m] = g[nb − 1 − m], yr[m] = y[nb − 1 − m]
+    let (gr, yr) = scratch[..2 * nb].split_at_mut(nb);
+    for (r, x) in gr.iter_mut().zip(g[..nb].iter().rev()) {
+        *r = *x;
+    }
+    for (r, x) in yr.iter_mut().zip(y.iter().rev()) {
+        *r = *x;
+    }
     let mut v = g[0];
-    let (mut logdet, mut syy, mut sy1, mut s11) = (v.ln(), y[0] * y[0] / v, y[0] / v, 1.0 / v);
-    for k in 1..nb {
-        // order-k coefficients φ_{k,1..k} from order k − 1
-        let mut acc = g[k];
-        for j in 1..k {
-            acc -= phi[j - 1] * g[k - j];
+    if v.is_nan() || v <= 0.0 {
+        return bad;
+    }
+    let (mut syy, mut sy1, mut s11) = (y[0] * y[0] / v, y[0] / v, 1.0 / v);
+    // log det Γ = Σ ln v_k: the logarithm of the product of the v_k, taken whenever the
+    // product leaves [1e-100, 1e100] (a v_k outside it is taken alone), so the product
+    // stays normal.
+    let (mut logdet, mut vprod) = (0.0, 1.0);
+    let mut take = |v: f64| {
+        if (1e-100..=1e100).contains(&v) {
+            vprod *= v;
+            if !(1e-100..=1e100).contains(&vprod) {
+                logdet += f64::ln(vprod);
+                vprod = 1.0;
+            }
+        } else {
+            logdet += v.ln();
         }
-        let kap = acc / v;
-        prev[..k - 1].copy_from_slice(&phi[..k - 1]);
-        for j in 1..k {
-            phi[j - 1] = prev[j - 1] - kap * prev[k - 1 - j];
+    };
+    take(v);
+    let mut sum_phi = 0.0;
+    for k in 1..nb {
+        // κ_k = (γ(k) − Σ_{j<k} φ_{k−1,j} γ(k − j)) / v_{k−1}; γ(k − 1 − i) = gr[nb − k + i]
+        let kap = (g[k] - dot(&phi[..k - 1], &gr[nb - k..nb - 1])) / v;
+        // φ_{k,j} = φ_{k−1,j} − κ φ_{k−1,k−j}, in place in pairs (j, k − j)
+        let (lo, hi) = phi[..k - 1].split_at_mut((k - 1) / 2);
+        for (a, b) in lo.iter_mut().zip(hi.iter_mut().rev()) {
+            (*a, *b) = (*a - kap * *b, *b - kap * *a);
+        }
+        if (k - 1) % 2 == 1 {
+            hi[0] -= kap * hi[0];
         }
         phi[k - 1] = kap;
+        sum_phi = sum_phi * (1.0 - kap) + kap;
         v *= 1.0 - kap * kap;
         if v.is_nan() || v <= 0.0 {
             return bad;
         }
-        let (mut e, mut e1) = (y[k], 1.0);
-        for j in 1..=k {
-            e -= phi[j - 1] * y[k - j];
-            e1 -= phi[j - 1];
-        }
-        logdet += v.ln();
+        take(v);
+        // innovations of y (y[k − 1 − i] = yr[nb − k + i]) and of the ones
+        let e = y[k] - dot(&phi[..k], &yr[nb - k..]);
+        let e1 = 1.0 - sum_phi;
         syy += e * e / v;
         sy1 += e * e1 / v;
         s11 += e1 * e1 / v;
     }
+    let logdet = logdet + vprod.ln();
     let mu = sy1 / s11;
     let quad = (syy - sy1 * mu).max(0.0);
-    if !(quad.is_finite() && mu.is_finite()) {
+    if !(quad.is_finite() && mu.is_finite() && logdet.is_finite()) {
         return bad;
     }
     (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)

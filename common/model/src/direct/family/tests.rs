@@ -636,3 +636,56 @@ fn a_level_channels_shape_prior_narrows_its_short_fits() {
     assert!(prior_ln < 0.9 * alone_ln, "{prior_ln} vs {alone_ln}");
     assert!(prior_r < alone_r, "{prior_r} vs {alone_r}");
 }
+
+/// The Durbin–Levinson GLS likelihood (the fits' inner loop, written for speed) against a
+/// dense Cholesky of the same Toeplitz covariance: a damped cosine (a narrow-band sea's
+/// shape) plus white noise, from well conditioned to nearly singular (the product of the
+/// (1 − κ²) then falls below its rescaling threshold many times).
+#[test]
+fn gls_loglik_matches_a_dense_cholesky() {
+    use nalgebra::{DMatrix, DVector};
+    for (n, rho, omega, noise) in [
+        (100, 0.98f64, 0.3f64, 1e-3),
+        (99, 0.9995, 0.05, 1e-9),
+        (1, 0.9, 0.1, 0.1),
+        (2, 0.9, 0.1, 0.1),
+    ] {
+        let g: Vec<f64> = (0..n)
+            .map(|k| {
+                let k = k as f64;
+                rho.powf(k) * (omega * k).cos() + if k == 0.0 { noise } else { 0.0 }
+            })
+            .collect();
+        let y: Vec<f64> = (0..n)
+            .map(|k| 0.7 + (k as f64 * 0.37).sin() + 0.1 * ((k * k) as f64 * 0.013).cos())
+            .collect();
+        let (mut phi, mut scratch) = (vec![0.0; n], vec![0.0; 2 * n]);
+        let (ll, quad, mu, mean_var) = likelihood::gls_loglik(&g, &y, &mut phi, &mut scratch);
+
+        let gamma = DMatrix::from_fn(n, n, |i, j| g[i.abs_diff(j)]);
+        let chol = gamma.cholesky().expect("positive definite");
+        let logdet: f64 = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+        let (yv, ones) = (DVector::from_vec(y.clone()), DVector::from_element(n, 1.0));
+        let (wy, w1) = (chol.solve(&yv), chol.solve(&ones));
+        let s11 = ones.dot(&w1);
+        let want_mu = ones.dot(&wy) / s11;
+        let resid = &yv - &ones * want_mu;
+        let want_quad = resid.dot(&chol.solve(&resid));
+        let want_ll = -0.5 * (logdet + want_quad);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1.0);
+        assert!(
+            close(ll, want_ll),
+            "n {n} ρ {rho}: loglik {ll} vs {want_ll}"
+        );
+        assert!(
+            close(quad, want_quad),
+            "n {n} ρ {rho}: Q {quad} vs {want_quad}"
+        );
+        assert!(close(mu, want_mu), "n {n} ρ {rho}: μ {mu} vs {want_mu}");
+        assert!(
+            close(mean_var, 1.0 / s11),
+            "n {n} ρ {rho}: Var μ {mean_var} vs {}",
+            1.0 / s11
+        );
+    }
+}
