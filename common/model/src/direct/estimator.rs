@@ -71,11 +71,18 @@ const SETTLE_S: f64 = 10.0;
 /// Memory (seconds) of the error moments that weigh the long and the short bank.
 const COMBINE_TAU_S: f64 = 30.0;
 /// The family bank refits every FAMILY_REFIT_S for FAMILY_ADAPT_S after a change (or the
-/// start), then every FAMILY_STEADY_REFIT_S (a fit climbing from the last one costs ~2 ms
-/// on the development VM, a search of the whole grid ~20 ms).
+/// start), then every FAMILY_STEADY_REFIT_S; a fit that was rejected, every
+/// FAMILY_REJECTED_REFIT_S at most (see [`DirectEstimator::refit_family`]). Why 30 s in a
+/// steady sea: a change the detector does not see (a change of scale alone) is caught
+/// only by these refits, and one every 60 s left it above 1.2× the limit a minute later
+/// (def_bow, adaptation seed 23 at 250 s: 1.27 at 1 s, 1.19 with 30 s; the adaptation
+/// table 1122 → 1126 of 1152 within 1.2×). It costs a level channel ~0.7 µs per sample
+/// on the bench (docs/skill.md, *Cost*). Rejected fits stay at 60 s: a sea outside the
+/// family gains nothing from them.
 const FAMILY_REFIT_S: f64 = 10.0;
 const FAMILY_ADAPT_S: f64 = 120.0;
-const FAMILY_STEADY_REFIT_S: f64 = 60.0;
+const FAMILY_STEADY_REFIT_S: f64 = 30.0;
+const FAMILY_REJECTED_REFIT_S: f64 = 60.0;
 /// The family bank's record starts this long after a detected change: the detection
 /// fires at the first large errors, while the sea is still passing from one state to the
 /// other (a fit across that transition is wild: measured Tp 16 s, 40× the power, for the
@@ -679,7 +686,8 @@ impl DirectEstimator {
     }
 
     /// Refits the family bank when due: every FAMILY_REFIT_S once its first stage's record
-    /// of the current sea is clean, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S. A fit
+    /// of the current sea is clean, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S (every
+    /// FAMILY_REJECTED_REFIT_S while its fits are rejected). A fit
     /// begun here is installed FIT_DELAY samples later ([`Self::install_family`]).
     fn refit_family(&mut self) {
         self.install_family();
@@ -716,17 +724,19 @@ impl DirectEstimator {
         }
         bank.begin(self.t, &self.regs, clean, noise);
         self.family_was_rejected = rejected;
-        // A refit that follows a rejected fit waits twice as long as the last (up to the
-        // steady interval): a sea outside the family would otherwise cost a fit every
-        // 10 s for nothing.
+        // A refit that follows a rejected fit waits twice as long as the last (up to
+        // FAMILY_REJECTED_REFIT_S): a sea outside the family would otherwise cost a fit
+        // every 10 s for nothing.
         self.family_backoff = if was_rejected {
-            (self.family_backoff * 2.0).min(FAMILY_STEADY_REFIT_S / FAMILY_REFIT_S)
+            (self.family_backoff * 2.0).min(FAMILY_REJECTED_REFIT_S / FAMILY_REFIT_S)
         } else {
             1.0
         };
         let adapting = done - self.clean_from < (FAMILY_ADAPT_S / self.spec.dt) as u64;
         let every = if adapting {
-            (FAMILY_REFIT_S * self.family_backoff).min(FAMILY_STEADY_REFIT_S)
+            (FAMILY_REFIT_S * self.family_backoff).min(FAMILY_REJECTED_REFIT_S)
+        } else if was_rejected {
+            FAMILY_REJECTED_REFIT_S
         } else {
             FAMILY_STEADY_REFIT_S
         };
