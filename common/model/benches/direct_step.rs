@@ -2,7 +2,8 @@
 //! forecast, for the pipeline's 10 horizons and for 3 horizons, against the paper model
 //! (ChannelModel, 3 horizons) in the same run, and a heading (the same sea on a 0.3 °/s
 //! drift, wrapped to 0–360°). Prints ns per sample per channel and the ratios at the
-//! end, each with and without the family bank. Target: ≤ 20 µs per sample per channel
+//! end, each with and without the family bank, on the bench's two sines and on a
+//! simulated sea (the sea report). Target: ≤ 20 µs per sample per channel
 //! for all horizons.
 //!
 //!   CARGO_TARGET_DIR=/work/target-skill cargo bench -p swellcast-model --bench direct_step
@@ -12,6 +13,7 @@ use std::hint::black_box;
 use std::time::Instant;
 use swellcast_model::direct::{DirectChannel, DirectSpec};
 use swellcast_model::{ChannelModel, ModelSpec};
+use swellcast_sea::{SeaConfig, SeaGenerator, SeaSample};
 
 const DT: f64 = 0.05;
 const H3: [f64; 3] = [0.25, 0.5, 1.0];
@@ -152,6 +154,86 @@ fn ratio_report() {
     );
 }
 
+/// A simulated sea's roll and yaw (the moderate preset, seed 1), DT apart.
+fn simulated_sea(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let cfg = SeaConfig::preset("moderate").expect("moderate preset");
+    let mut sea = SeaGenerator::new(&cfg, 1).expect("moderate sea");
+    assert!(
+        (sea.dt() - DT).abs() < 1e-12,
+        "the preset's sampling interval is DT"
+    );
+    let (roll, yaw) = (
+        cfg.channel_index("roll").expect("roll"),
+        cfg.channel_index("yaw").expect("yaw"),
+    );
+    let mut s = SeaSample::default();
+    (0..n)
+        .map(|_| {
+            sea.next(&mut s);
+            (s.measured[roll], s.measured[yaw])
+        })
+        .unzip()
+}
+
+/// The same comparison on a simulated sea, which the family bank's fits describe (the
+/// ratio report's two sines are outside the family, so its fits are mostly rejected and
+/// a heading's refit only every 60 s): the steady cost of a level channel (roll) and a
+/// heading (yaw) whose bank serves, with and without the bank, best of 3 runs of
+/// 200 000 samples after a 4000-sample warm-up.
+fn sea_report() {
+    let n = 200_000usize;
+    let warm = 4000usize;
+    let (roll, yaw) = simulated_sea(n + warm);
+    let off = |circular| DirectSpec {
+        family_s: 0.0,
+        ..DirectSpec::default_for(DT, circular, 1.0)
+    };
+    let mut best = [f64::MAX; 4];
+    let mut fits = [0u64; 4];
+    let mut changes = [0u64; 4];
+    for _ in 0..3 {
+        for (slot, spec) in [
+            (0, DirectSpec::default_for(DT, false, 1.0)),
+            (1, off(false)),
+            (2, DirectSpec::default_for(DT, true, 1.0)),
+            (3, off(true)),
+        ] {
+            let input = if spec.circular { &yaw } else { &roll };
+            let mut m = DirectChannel::new(&spec, &H10).expect("default spec");
+            for &z in &input[..warm] {
+                m.step(z);
+            }
+            let t = Instant::now();
+            for &z in &input[warm..] {
+                black_box(m.step(black_box(z))[0].angle);
+            }
+            best[slot] = best[slot].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
+            let c = m.estimator().counters();
+            fits[slot] = c.family_fits;
+            changes[slot] = c.changes;
+        }
+    }
+    println!(
+        "sea report (moderate sea, seed 1, {n} samples, best of 3, 10 horizons): roll \
+         {:.0} ns/sample, without the family bank {:.0} ns ({:.2}×); yaw {:.0} ns, without \
+         its bank {:.0} ns ({:.2}×); family bank fits in {:.0} s: roll {}, yaw {}; changes \
+         detected: roll {} ({} without the bank), yaw {} ({})",
+        best[0],
+        best[1],
+        best[0] / best[1],
+        best[2],
+        best[3],
+        best[2] / best[3],
+        (n + warm) as f64 * DT,
+        fits[0],
+        fits[2],
+        changes[0],
+        changes[1],
+        changes[2],
+        changes[3]
+    );
+}
+
 criterion_group!(benches, bench);
 
 /// Start-up: the first channel of each kind in a process computes the family bank's
@@ -249,5 +331,6 @@ fn main() {
     benches();
     Criterion::default().configure_from_args().final_summary();
     ratio_report();
+    sea_report();
     worst_step_report();
 }

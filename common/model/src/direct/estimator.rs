@@ -78,10 +78,15 @@ const COMBINE_TAU_S: f64 = 30.0;
 /// (def_bow, adaptation seed 23 at 250 s: 1.27 at 1 s, 1.19 with 30 s; the adaptation
 /// table 1122 → 1126 of 1152 within 1.2×). It costs a level channel ~0.7 µs per sample
 /// on the bench (docs/skill.md, *Cost*). Rejected fits stay at 60 s: a sea outside the
-/// family gains nothing from them.
+/// family gains nothing from them. A heading stays at FAMILY_HEADING_STEADY_REFIT_S: its
+/// fits are the dearer (30 s took a heading on a simulated sea from 1.5× to 1.9× the
+/// cost without its bank, 18.5 µs per sample against the 20 µs budget; the bench's sea
+/// report), and its adaptation did not gain (yaw pooled 1.033/1.053 → 1.037/1.057 on
+/// adaptation seeds 25–36).
 const FAMILY_REFIT_S: f64 = 10.0;
 const FAMILY_ADAPT_S: f64 = 120.0;
 const FAMILY_STEADY_REFIT_S: f64 = 30.0;
+const FAMILY_HEADING_STEADY_REFIT_S: f64 = 60.0;
 const FAMILY_REJECTED_REFIT_S: f64 = 60.0;
 /// The family bank's record starts this long after a detected change: the detection
 /// fires at the first large errors, while the sea is still passing from one state to the
@@ -686,8 +691,9 @@ impl DirectEstimator {
     }
 
     /// Refits the family bank when due: every FAMILY_REFIT_S once its first stage's record
-    /// of the current sea is clean, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S (every
-    /// FAMILY_REJECTED_REFIT_S while its fits are rejected). A fit
+    /// of the current sea is clean, every FAMILY_STEADY_REFIT_S after FAMILY_ADAPT_S (a
+    /// heading every FAMILY_HEADING_STEADY_REFIT_S; every FAMILY_REJECTED_REFIT_S while
+    /// the fits are rejected). A fit
     /// begun here is installed FIT_DELAY samples later ([`Self::install_family`]).
     fn refit_family(&mut self) {
         self.install_family();
@@ -737,6 +743,8 @@ impl DirectEstimator {
             (FAMILY_REFIT_S * self.family_backoff).min(FAMILY_REJECTED_REFIT_S)
         } else if was_rejected {
             FAMILY_REJECTED_REFIT_S
+        } else if self.spec.circular {
+            FAMILY_HEADING_STEADY_REFIT_S
         } else {
             FAMILY_STEADY_REFIT_S
         };
