@@ -40,6 +40,14 @@ fn heading() -> Vec<f64> {
         .collect()
 }
 
+/// The default spec without the family bank (its cost is the difference).
+fn without_bank(circular: bool) -> DirectSpec {
+    DirectSpec {
+        family_s: 0.0,
+        ..DirectSpec::default_for(DT, circular, 1.0)
+    }
+}
+
 fn direct(h: &[f64]) -> DirectChannel {
     direct_with(h, DirectSpec::default_for(DT, false, 1.0))
 }
@@ -92,17 +100,13 @@ fn ratio_report() {
     // refits every 10 s for 120 s): the input's two sines are outside the family.
     let mut changes = [0u64; 6];
     let mut fits = [0u64; 6];
-    let off = |circular| DirectSpec {
-        family_s: 0.0,
-        ..DirectSpec::default_for(DT, circular, 1.0)
-    };
     for _ in 0..5 {
         for (slot, h, spec) in [
             (0, &H10[..], DirectSpec::default_for(DT, false, 1.0)),
             (1, &H3[..], DirectSpec::default_for(DT, false, 1.0)),
-            (3, &H10[..], off(false)),
+            (3, &H10[..], without_bank(false)),
             (4, &H10[..], DirectSpec::default_for(DT, true, 1.0)),
-            (5, &H10[..], off(true)),
+            (5, &H10[..], without_bank(true)),
         ] {
             let mut m = direct_with(h, spec);
             let input = if spec.circular { &zh } else { &z };
@@ -184,19 +188,15 @@ fn sea_report() {
     let n = 200_000usize;
     let warm = 4000usize;
     let (roll, yaw) = simulated_sea(n + warm);
-    let off = |circular| DirectSpec {
-        family_s: 0.0,
-        ..DirectSpec::default_for(DT, circular, 1.0)
-    };
     let mut best = [f64::MAX; 4];
     let mut fits = [0u64; 4];
     let mut changes = [0u64; 4];
     for _ in 0..3 {
         for (slot, spec) in [
             (0, DirectSpec::default_for(DT, false, 1.0)),
-            (1, off(false)),
+            (1, without_bank(false)),
             (2, DirectSpec::default_for(DT, true, 1.0)),
-            (3, off(true)),
+            (3, without_bank(true)),
         ] {
             let input = if spec.circular { &yaw } else { &roll };
             let mut m = DirectChannel::new(&spec, &H10).expect("default spec");
@@ -249,12 +249,8 @@ fn startup_report() {
     let t = Instant::now();
     let again = DirectChannel::new(&DirectSpec::default_for(DT, false, 1.0), &H10);
     let second = t.elapsed().as_secs_f64() * 1e3;
-    let off = DirectSpec {
-        family_s: 0.0,
-        ..DirectSpec::default_for(DT, false, 1.0)
-    };
     let t = Instant::now();
-    let without = DirectChannel::new(&off, &H10);
+    let without = DirectChannel::new(&without_bank(false), &H10);
     let no_bank = t.elapsed().as_secs_f64() * 1e3;
     black_box((
         level.is_ok(),

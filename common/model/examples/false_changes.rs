@@ -8,6 +8,7 @@
 //! (default 10 200, the bench's sea report).
 
 use std::process::ExitCode;
+use swellcast_csv::is_circular;
 use swellcast_model::direct::{DirectChannel, DirectSpec};
 use swellcast_sea::{SeaConfig, SeaGenerator, SeaSample};
 
@@ -49,9 +50,8 @@ fn run() -> Result<(), String> {
         .channel_index(channel)
         .ok_or_else(|| format!("the {preset} sea has no channel {channel:?}"))?;
     let dt = sea.dt();
-    let circular = matches!(channel, "yaw" | "heading");
-    let mut model = DirectChannel::new(&DirectSpec::default_for(dt, circular, 1.0), &[0.5, 1.0])
-        .map_err(|e| e.to_string())?;
+    let spec = DirectSpec::default_for(dt, is_circular(channel), 1.0);
+    let mut model = DirectChannel::new(&spec, &[0.5, 1.0]).map_err(|e| e.to_string())?;
     let mut sample = SeaSample::default();
     let n = (duration / dt).round() as u64;
     let mut seen = 0;
