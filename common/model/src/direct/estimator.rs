@@ -123,6 +123,16 @@ const FROZEN_CUT: f64 = 4.0;
 /// not detected, 1.17/1.31× the limit a minute later, docs/skill.md); the fit's expected
 /// error is an absolute reference that does not follow the new sea. A bank that was never
 /// consistent (a sea outside the family, a wild fit) does not detect anything.
+///
+/// The reference is the larger of the installed fit's expected error variance and the
+/// previous fit's of the same sea. Why: a single refit's expectation carries the scatter
+/// of a 100 s estimate, and a heading's refits now and then expected 25–35 % less than
+/// the one before (a large share of roll at a small scale); the next wave group then read
+/// as a change. Stationary simulated seas, yaw, 10 200 s each, calm/moderate/rough seeds
+/// 1–8 (`examples/false_changes.rs`): 7 false changes in 24 runs → 2 (both at a ratio of
+/// 4.00–4.03); level channels 0 in both (pitch, roll, def_mast before, all five after,
+/// seeds 1–2). The adaptation table, which the detector serves,
+/// moved by run-to-run chaos only (1126 → 1124 of 1152 within 1.2×, pooled ±0.001).
 const FAMILY_WATCH_S: f64 = 10.0;
 const FAMILY_CONSISTENT: f64 = 2.0;
 const FAMILY_CHANGE_RATIO: f64 = 4.0;
@@ -270,6 +280,9 @@ pub struct DirectEstimator {
     n_family: usize,
     /// The installed fit's expected error variance by horizon (index h).
     family_expected: [f64; MAX_STEPS + 1],
+    /// The previous fit's, if it was of the current sea (NaN otherwise). The detector's
+    /// reference is the larger of the two: see FAMILY_WATCH_S.
+    family_expected_prev: [f64; MAX_STEPS + 1],
     /// The family bank had been rejected (every horizon's weight below FAMILY_REJECTED)
     /// when the fit in flight began.
     family_was_rejected: bool,
@@ -402,6 +415,7 @@ impl DirectEstimator {
             family,
             n_family,
             family_expected: [f64::NAN; MAX_STEPS + 1],
+            family_expected_prev: [f64::NAN; MAX_STEPS + 1],
             family_was_rejected: false,
             beta_family: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             family_ready: false,
@@ -583,7 +597,7 @@ impl DirectEstimator {
                 let e_family = y - self.pred_family[s][h - 1];
                 self.combine_family[h - 1].push(e_family, y - self.pred_short[s][h - 1]);
                 if h == self.steps - self.reach {
-                    let ev = self.family_expected[h];
+                    let ev = self.family_expected[h].max(self.family_expected_prev[h]);
                     if ev.is_finite() && ev > 0.0 {
                         self.family_ratio.push(e_family * e_family / ev);
                     }
@@ -757,12 +771,18 @@ impl DirectEstimator {
         let Some(bank) = self.family.as_mut() else {
             return;
         };
+        let before = self.family_expected;
         let Some(installed) = bank.finish(self.t, &mut self.beta_family, &mut self.family_expected)
         else {
             return;
         };
         let Installed::Fit(fit) = installed else {
             return;
+        };
+        self.family_expected_prev = if self.family_ready {
+            before
+        } else {
+            [f64::NAN; MAX_STEPS + 1]
         };
         if !self.family_ready || self.family_was_rejected {
             for c in self.combine_family.iter_mut() {
@@ -844,6 +864,7 @@ impl DirectEstimator {
         self.family_ready = false;
         self.family_backoff = 1.0;
         self.family_ratio = Ewma::new(self.family_ratio.alpha);
+        self.family_expected_prev = [f64::NAN; MAX_STEPS + 1];
         self.family_consistent = false;
         self.family_weight = [0.0; MAX_STEPS];
         self.next_fit = self
