@@ -124,15 +124,17 @@ const FROZEN_CUT: f64 = 4.0;
 /// error is an absolute reference that does not follow the new sea. A bank that was never
 /// consistent (a sea outside the family, a wild fit) does not detect anything.
 ///
-/// The reference is the larger of the installed fit's expected error variance and the
-/// previous fit's of the same sea. Why: a single refit's expectation carries the scatter
-/// of a 100 s estimate, and a heading's refits now and then expected 25–35 % less than
-/// the one before (a large share of roll at a small scale); the next wave group then read
-/// as a change. Stationary simulated seas, yaw, 10 200 s each, calm/moderate/rough seeds
+/// A heading's reference is the larger of the installed fit's expected error variance
+/// and the previous fit's of the same sea. Why: a single refit's expectation carries the
+/// scatter of a 100 s estimate (the 1st percentile of consecutive fits' ratio 0.76–0.82
+/// on every channel), and a heading's squared errors run at 1.15× its fits' expectation
+/// (level channels 1.07–1.09×; moderate seed 1, 10 200 s), so after a refit that expected
+/// 25–35 % less than the one before, the next wave group read as a change. Stationary simulated seas, yaw, 10 200 s each, calm/moderate/rough seeds
 /// 1–8 (`examples/false_changes.rs`): 7 false changes in 24 runs → 2 (both at a ratio of
-/// 4.00–4.03); level channels 0 in both (pitch, roll, def_mast before, all five after,
-/// seeds 1–2). The adaptation table, which the detector serves,
-/// moved by run-to-run chaos only (1126 → 1124 of 1152 within 1.2×, pooled ±0.001).
+/// 4.00–4.03). Not for level channels: they declared none on stationary seas either way
+/// (all five, seeds 1–2 of each preset), and with the rule their rows of the adaptation
+/// table moved by chaos alone (1126 → 1124 of 1152 within 1.2× for the whole table, one
+/// seed set's def_transverse at the deadline, pooled, 1.191 → 1.208).
 const FAMILY_WATCH_S: f64 = 10.0;
 const FAMILY_CONSISTENT: f64 = 2.0;
 const FAMILY_CHANGE_RATIO: f64 = 4.0;
@@ -280,8 +282,8 @@ pub struct DirectEstimator {
     n_family: usize,
     /// The installed fit's expected error variance by horizon (index h).
     family_expected: [f64; MAX_STEPS + 1],
-    /// The previous fit's, if it was of the current sea (NaN otherwise). The detector's
-    /// reference is the larger of the two: see FAMILY_WATCH_S.
+    /// A heading's previous fit's, if it was of the current sea (NaN otherwise, and for a
+    /// level channel). The detector's reference is the larger of the two: FAMILY_WATCH_S.
     family_expected_prev: [f64; MAX_STEPS + 1],
     /// The family bank had been rejected (every horizon's weight below FAMILY_REJECTED)
     /// when the fit in flight began.
@@ -779,7 +781,7 @@ impl DirectEstimator {
         let Installed::Fit(fit) = installed else {
             return;
         };
-        self.family_expected_prev = if self.family_ready {
+        self.family_expected_prev = if self.family_ready && self.spec.circular {
             before
         } else {
             [f64::NAN; MAX_STEPS + 1]
@@ -1114,7 +1116,9 @@ mod tests {
     fn a_much_worse_member_gets_no_weight() {
         // Two deterministic, unrelated uniform(0, 1) sequences (a 64-bit LCG each).
         let noise = |k: usize, seed: f64| {
-            let mut x = (k as u64).wrapping_mul(2) + seed as u64 * 0x9E37_79B9_7F4A_7C15;
+            let mut x = (k as u64)
+                .wrapping_mul(2)
+                .wrapping_add((seed as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
             for _ in 0..3 {
                 x = x
                     .wrapping_mul(6_364_136_223_846_793_005)
