@@ -129,8 +129,9 @@ const FROZEN_CUT: f64 = 4.0;
 /// scatter of a 100 s estimate (the 1st percentile of consecutive fits' ratio 0.76–0.82
 /// on every channel), and a heading's squared errors run at 1.15× its fits' expectation
 /// (level channels 1.07–1.09×; moderate seed 1, 10 200 s), so after a refit that expected
-/// 25–35 % less than the one before, the next wave group read as a change. Stationary simulated seas, yaw, 10 200 s each, calm/moderate/rough seeds
-/// 1–8 (`examples/false_changes.rs`): 7 false changes in 24 runs → 2 (both at a ratio of
+/// 25–35 % less than the one before, the next wave group read as a change. Stationary
+/// simulated seas, yaw, 10 200 s each, calm/moderate/rough seeds 1–8
+/// (`examples/false_changes.rs`): 7 false changes in 24 runs → 2 (both at a ratio of
 /// 4.00–4.03). Not for level channels: they declared none on stationary seas either way
 /// (all five, seeds 1–2 of each preset), and with the rule their rows of the adaptation
 /// table moved by chaos alone (1126 → 1124 of 1152 within 1.2× for the whole table, one
