@@ -283,9 +283,10 @@ pub struct DirectEstimator {
     n_family: usize,
     /// The installed fit's expected error variance by horizon (index h).
     family_expected: [f64; MAX_STEPS + 1],
-    /// A heading's previous fit's, if it was of the current sea (NaN otherwise, and for a
-    /// level channel). The detector's reference is the larger of the two: FAMILY_WATCH_S.
-    family_expected_prev: [f64; MAX_STEPS + 1],
+    /// A heading's previous fit's at the detector's horizon, if it was of the current sea
+    /// (NaN otherwise, and for a level channel). The detector's reference is the larger
+    /// of the two: FAMILY_WATCH_S.
+    family_expected_prev: f64,
     /// The family bank had been rejected (every horizon's weight below FAMILY_REJECTED)
     /// when the fit in flight began.
     family_was_rejected: bool,
@@ -418,7 +419,7 @@ impl DirectEstimator {
             family,
             n_family,
             family_expected: [f64::NAN; MAX_STEPS + 1],
-            family_expected_prev: [f64::NAN; MAX_STEPS + 1],
+            family_expected_prev: f64::NAN,
             family_was_rejected: false,
             beta_family: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             family_ready: false,
@@ -600,7 +601,7 @@ impl DirectEstimator {
                 let e_family = y - self.pred_family[s][h - 1];
                 self.combine_family[h - 1].push(e_family, y - self.pred_short[s][h - 1]);
                 if h == self.steps - self.reach {
-                    let ev = self.family_expected[h].max(self.family_expected_prev[h]);
+                    let ev = self.family_expected[h].max(self.family_expected_prev);
                     if ev.is_finite() && ev > 0.0 {
                         self.family_ratio.push(e_family * e_family / ev);
                     }
@@ -774,7 +775,7 @@ impl DirectEstimator {
         let Some(bank) = self.family.as_mut() else {
             return;
         };
-        let before = self.family_expected;
+        let before = self.family_expected[self.steps - self.reach];
         let Some(installed) = bank.finish(self.t, &mut self.beta_family, &mut self.family_expected)
         else {
             return;
@@ -785,7 +786,7 @@ impl DirectEstimator {
         self.family_expected_prev = if self.family_ready && self.spec.circular {
             before
         } else {
-            [f64::NAN; MAX_STEPS + 1]
+            f64::NAN
         };
         if !self.family_ready || self.family_was_rejected {
             for c in self.combine_family.iter_mut() {
@@ -867,7 +868,7 @@ impl DirectEstimator {
         self.family_ready = false;
         self.family_backoff = 1.0;
         self.family_ratio = Ewma::new(self.family_ratio.alpha);
-        self.family_expected_prev = [f64::NAN; MAX_STEPS + 1];
+        self.family_expected_prev = f64::NAN;
         self.family_consistent = false;
         self.family_weight = [0.0; MAX_STEPS];
         self.next_fit = self
