@@ -15,19 +15,20 @@ from scipy.linalg import toeplitz
 import spectra as S
 
 
-def knots(span):
+def knots(span, growth=1.1):
     c, width, out = 5, 2.0, []
     while c <= span:
         out.append(c)
         c += max(int(round(width)), 1)
-        width *= 1.1
+        width *= growth
     return out
 
 
-def filters(span_s, dense=8):
-    """Rows: FIR taps (lag 0 .. L-1) of level, dense differences and kernels."""
+def filters(span_s, dense=8, growth=1.1):
+    """Rows: FIR taps (lag 0 .. L-1) of level, dense differences and kernels (knot spacing
+    growing by `growth`; the model's is 1.1)."""
     span = int(round(span_s / S.DT))
-    ks = knots(span)
+    ks = knots(span, growth)
     length = ks[-1] + 1 if len(ks) >= 5 else dense
     rows = []
     one = np.zeros(length)
@@ -57,15 +58,32 @@ def basis_ratio(r, h, f):
     return np.sqrt((r[0] - cross @ c) / S.limit(r, h))
 
 
+def raw_ratio(r, h, span_s):
+    """The same for the Wiener predictor over every sample of the span (no basis)."""
+    length = int(round(span_s / S.DT))
+    g = toeplitz(r[:length])
+    g[np.diag_indices(length)] += S.NOISE
+    cross = r[h : h + length]
+    return np.sqrt((r[0] - cross @ np.linalg.solve(g, cross)) / S.limit(r, h))
+
+
 if __name__ == "__main__":
+    print("ratio to the limit at 0.5 / 1.0 s: φ (the model's knots), φ with knot spacing growing")
+    print("by 1.05 instead of 1.1, and every sample of the span")
     for ch, fn in (("pitch", S.pitch), ("roll", S.roll)):
         r = S.correlation(fn(5.0, 11.0))
-        for span in (10, 20, 30, 40, 50, 60, 100):
-            f = filters(span)
-            if f.shape[1] > S.PAST:
+        for span in (10, 20, 30, 40, 50, 60, 80, 100):
+            f, f2 = filters(span), filters(span, growth=1.05)
+            if f2.shape[1] > S.PAST:
                 continue
             cells = " ".join(f"{basis_ratio(r, h, f):.4f}" for h in (10, 20))
-            print(f"{ch} span {span:3d} s, {f.shape[0]:2d} regressors: {cells}")
+            cells2 = " ".join(f"{basis_ratio(r, h, f2):.4f}" for h in (10, 20))
+            raw = " ".join(f"{raw_ratio(r, h, span):.4f}" for h in (10, 20))
+            print(
+                f"{ch} span {span:3d} s: φ {f.shape[0]:2d} regressors {cells}; "
+                f"growth 1.05 {f2.shape[0]:2d} {cells2}; every sample {raw}",
+                flush=True,
+            )
     # Fixture of common/model/src/direct/family/tests.rs: the rough roll shape alone
     # (Tp 11 s, Tn 9 s, ζ 0.12, Hs 5 m, gain 2; no pitch term), 50 s prefix, RMS error (deg).
     r = S.correlation(S.response_spectrum(5.0, 11.0, 9.0, 0.12, 2.0))
