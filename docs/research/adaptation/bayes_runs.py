@@ -14,7 +14,11 @@ within 0.01 of the 20 Hz likelihood); for the next 10 s of origins the predictio
 the posterior mixture of the grid points' Wiener predictors over the newest 60 s. The
 oracle is the true sea's Wiener predictor over the same 60 s. Scored per run on the
 origins 60-120 s after the change (the table's window), at 0.5 and 1.0 s, against the
-true angle; divided by the limit (120 s of past). Optimistic for the predictor: the
+true angle; divided by the limit (120 s of past). A third predictor, "timed", follows the
+family bank's own timing instead (see DETECT below): its record starts 6 s after the
+change, its posterior (the TOP most probable grid points) is refitted every 10 s from a
+40 s record on, on the newest 100 s at most, and it predicts from a past as long as the
+record. Optimistic for the predictor: the
 family is exactly the simulator's, the mean is known to be 0 and the noise variance is
 known. So its count of runs above 1.2x is about the least any learner can expect.
 
@@ -58,6 +62,13 @@ def block_ll(r1b, yd):
     return B.exact_loglik(gam, yd[None, :])[:, 0]
 
 
+def errors(err, x, pasts, a, t):
+    """Appends to err[h] the errors at origins t of the linear predictors a (H, past)
+    applied to pasts (len(t), past, newest first)."""
+    for i, h in enumerate(B.HORIZONS):
+        err[h].append(pasts @ a[i] - x[t + h])
+
+
 def main():
     channel, runs = sys.argv[1], int(sys.argv[2])
     seed = int(sys.argv[3]) if len(sys.argv) > 3 else 1
@@ -88,9 +99,8 @@ def main():
             # the newest PAST samples at each origin t of the next EVERY, newest first
             t = np.arange(fit_at, fit_at + EVERY)
             pasts = windows[run, t - PAST + 1, ::-1]
-            for i, h in enumerate(B.HORIZONS):
-                err["bayes"][h].append(pasts @ mix[i] - x[run, t + h])
-                err["oracle"][h].append(pasts @ a_true[i] - x[run, t + h])
+            errors(err["bayes"], x[run], pasts, mix, t)
+            errors(err["oracle"], x[run], pasts, a_true, t)
         # the timed predictor: each fit serves from INSTALL after its record's end to the next's
         for f, fit_at in enumerate(fits):
             lo = max(fit_at + INSTALL, START)
@@ -107,8 +117,7 @@ def main():
             mix = np.einsum("b,bhk->hk", wk, filters(gam[keep], p))
             t = np.arange(lo, hi)
             pasts = np.lib.stride_tricks.sliding_window_view(y[run], p)[t - p + 1, ::-1]
-            for i, h in enumerate(B.HORIZONS):
-                err["timed"][h].append(pasts @ mix[i] - x[run, t + h])
+            errors(err["timed"], x[run], pasts, mix, t)
         for k in ratios:
             ratios[k].append([np.sqrt(np.mean(np.square(np.concatenate(err[k][h]))) / limit[h]) for h in B.HORIZONS])
         if (run + 1) % 10 == 0:
