@@ -18,7 +18,10 @@ true angle; divided by the limit (120 s of past). A third predictor, "timed", fo
 family bank's own timing instead (see DETECT below): its record starts 6 s after the
 change, its posterior (the TOP most probable grid points) is refitted every 10 s from a
 40 s record on, on the newest 100 s at most, and it predicts from a past as long as the
-record. Optimistic for the predictor: the
+record. "phi" and "phi_learnt" are the timed predictor projected, as the family bank
+projects its fit, onto φ's prefix as long as the record (basis.py): φ with its long
+knot intervals split (the model's, since session 18) and the learnt long bank's knots
+without the split (φ before it). Optimistic for the predictor: the
 family is exactly the simulator's, the mean is known to be 0 and the noise variance is
 known. So its count of runs above 1.2x is about the least any learner can expect.
 
@@ -28,7 +31,9 @@ import sys
 
 import numpy as np
 from scipy.linalg import solve_toeplitz
+from scipy.signal import fftconvolve
 
+import basis
 import bayes_bound as B
 import spectra as S
 
@@ -52,6 +57,21 @@ def filters(gam, past=PAST):
         col = r[:past].copy()
         col[0] += S.NOISE
         out[b] = solve_toeplitz(col, np.stack([r[h : h + past] for h in B.HORIZONS], axis=1)).T
+    return out
+
+
+def phi_filters(gam, past, cap):
+    """The best predictors (B, H, past) over φ's prefix spanning `past` samples (newest
+    first; knot intervals longer than `cap` split, None: the learnt knots), as FIR taps."""
+    f = basis.filters(past * S.DT, cap=cap)
+    n = f.shape[1]
+    out = np.zeros((gam.shape[0], len(B.HORIZONS), past))
+    for b, r in enumerate(gam):
+        # f Γ fᵀ with Γ the Toeplitz covariance (plus the noise), by convolution
+        fg = fftconvolve(f, np.concatenate([r[n - 1 : 0 : -1], r[:n]])[None, :], axes=1)
+        gram = fg[:, n - 1 : 2 * n - 1] @ f.T + S.NOISE * f @ f.T
+        for i, h in enumerate(B.HORIZONS):
+            out[b, i, :n] = f.T @ np.linalg.solve(gram, f @ r[h : h + n])
     return out
 
 
@@ -85,7 +105,7 @@ def main():
     n = END + max(B.HORIZONS)
     x, y = B.draws(channel, HS0, 11.0, runs, n, rng)
     windows = np.lib.stride_tricks.sliding_window_view(y, PAST, axis=1)
-    ratios = {"oracle": [], "bayes": [], "timed": []}
+    ratios = {"oracle": [], "bayes": [], "timed": [], "phi": [], "phi_learnt": []}
     clean = DETECT + SETTLE
     fits = list(range(clean + FIRST, END + EVERY, EVERY))  # record ends of the timed fits
     for run in range(runs):
@@ -118,6 +138,8 @@ def main():
             t = np.arange(lo, hi)
             pasts = np.lib.stride_tricks.sliding_window_view(y[run], p)[t - p + 1, ::-1]
             errors(err["timed"], x[run], pasts, mix, t)
+            for k, cap in (("phi", 80), ("phi_learnt", None)):
+                errors(err[k], x[run], pasts, np.einsum("b,bhk->hk", wk, phi_filters(gam[keep], p, cap)), t)
         for k in ratios:
             ratios[k].append([np.sqrt(np.mean(np.square(np.concatenate(err[k][h]))) / limit[h]) for h in B.HORIZONS])
         if (run + 1) % 10 == 0:
@@ -132,9 +154,9 @@ def main():
             f"{k:7} pooled {pooled[0]:.3f} / {pooled[1]:.3f}; largest {r[:, 0].max():.2f} / {r[:, 1].max():.2f};"
             f" above 1.2x {above[0]} / {above[1]} of {runs} (either horizon: {(r > 1.2).any(axis=1).sum()})"
         )
-    for k in ("bayes", "timed"):
-        rel = np.array(ratios[k]) / np.array(ratios["oracle"])
-        print(f"{k} / oracle per run at 1.0 s: median {np.median(rel[:, 1]):.3f}, 90th percentile {np.percentile(rel[:, 1], 90):.3f}")
+    for k, ref in (("bayes", "oracle"), ("timed", "oracle"), ("phi", "timed"), ("phi_learnt", "timed")):
+        rel = np.array(ratios[k]) / np.array(ratios[ref])
+        print(f"{k} / {ref} per run at 1.0 s: median {np.median(rel[:, 1]):.3f}, 90th percentile {np.percentile(rel[:, 1], 90):.3f}")
     np.savetxt(sys.stdout, np.hstack([np.array(ratios[k]) for k in ratios]), fmt="%.4f",
                header=", ".join(f"{k} {h * S.DT:.1f} s" for k in ratios for h in B.HORIZONS) + " (one row per run)")
 

@@ -54,7 +54,7 @@ pub struct Args {
     #[arg(long, value_name = "S", default_value_t = 60.0)]
     pub skip: f64,
     /// Override fields of the direct model's spec, KEY=VALUE[,…] (rate_window, accel_window,
-    /// dense, knot_start, knot_first, knot_growth, span_s, short_span_s, forgetting, residual_tau_s, warmup_s, safe_trend_s, family_s): for
+    /// dense, knot_start, knot_first, knot_growth, knot_cap, span_s, short_span_s, forgetting, residual_tau_s, warmup_s, safe_trend_s, family_s): for
     /// experiments; the defaults are the measured choice.
     #[arg(long, value_name = "K=V[,…]")]
     pub tune: Option<String>,

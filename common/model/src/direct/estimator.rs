@@ -22,6 +22,7 @@
 //! minus the white sensor noise that the measured target contains (noise variance
 //! estimated as E[(Δ³z)²]/20: Δ³ of a 20 Hz sea is dominated by the noise).
 
+use super::coarsen::Coarsen;
 use super::family::deferred::{DeferredBank, Installed};
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
@@ -258,8 +259,14 @@ pub struct DirectEstimator {
     stencils: Box<Stencils>,
     unwrap: Unwrapper,
     regs: Regressors,
-    /// The long bank: every regressor.
+    /// The long bank: every regressor, learnt on the geometric knots (φ_long = Tφ when
+    /// φ's long lags are finer, [`Coarsen`]); its β and stored gains are in φ's
+    /// coordinates.
     rls: SharedGain,
+    coarsen: Option<Box<Coarsen>>,
+    /// Scratch: φ_long and the long bank's gain in its own coordinates.
+    phi_long: [f64; MAX_REGRESSORS],
+    gain_long: [f64; MAX_REGRESSORS],
     /// The short bank: the first `n_short` regressors (the spec's short span). Fewer
     /// coefficients learn faster and carry less estimation noise; the long span is
     /// needed for narrow-band seas. The published β is their per-horizon convex
@@ -385,6 +392,8 @@ impl DirectEstimator {
         spec.validate()?;
         let layout = Layout::new(spec);
         let n = layout.count();
+        let coarsen = Coarsen::new(&layout, &Layout::new(&spec.learnt())).map(Box::new);
+        let n_long = coarsen.as_ref().map_or(n, |c| c.n_long());
         let (n_short, short_span) = (spec.short_regressors(), spec.short_span_samples());
         let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
         let e = Ewma::new(alpha);
@@ -410,7 +419,10 @@ impl DirectEstimator {
             )),
             unwrap: Unwrapper::default(),
             regs: Regressors::new(layout),
-            rls: SharedGain::new(n, spec.forgetting, 1e4),
+            rls: SharedGain::new(n_long, spec.forgetting, 1e4),
+            coarsen,
+            phi_long: [0.0; MAX_REGRESSORS],
+            gain_long: [0.0; MAX_REGRESSORS],
             rls_short: SharedGain::new(n_short, spec.forgetting, 1e4),
             n_short,
             short_span,
@@ -630,9 +642,19 @@ impl DirectEstimator {
         if ready {
             self.phi[slot] = self.scratch;
             if self.quarantine_left == 0 {
-                finite &= self
-                    .rls
-                    .update(&self.scratch[..self.n], &mut self.gain[slot]);
+                finite &= match &self.coarsen {
+                    Some(c) => {
+                        c.coarsen(&self.scratch[..self.n], &mut self.phi_long);
+                        let ok = self
+                            .rls
+                            .update(&self.phi_long[..c.n_long()], &mut self.gain_long);
+                        c.expand(&self.gain_long, &mut self.gain[slot]);
+                        ok
+                    }
+                    None => self
+                        .rls
+                        .update(&self.scratch[..self.n], &mut self.gain[slot]),
+                };
             }
             finite &= self
                 .rls_short

@@ -27,6 +27,7 @@
 //! rate of turn forward) takes over, flagged, whenever the model does worse than it.
 
 pub mod channel;
+pub mod coarsen;
 pub mod dispatch;
 pub mod estimator;
 pub mod family;

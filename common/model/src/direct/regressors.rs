@@ -4,7 +4,8 @@
 //! where K_i(t) = Σ_j b_i(j) z_{t−j} / Σ_j b_i(j) is a weighted mean of the past under
 //! the cubic B-spline b_i on the knots c_i … c_{i+4} (lags). The knots start at
 //! `knot_start` and their spacing grows geometrically (`knot_first`·`knot_growth`^m,
-//! rounded) out to the span (100 s by default). The constant absorbs any offset (and,
+//! rounded) out to the span (100 s by default); an interval longer than `knot_cap` is
+//! split evenly (φ's long lags finer than the learnt long bank's, [`super::coarsen`]). The constant absorbs any offset (and,
 //! on an unwrapped yaw, a mean turn rate); the level (non-circular channels only: a
 //! heading has no fixed reference) carries the mean reversion of a stationary sea.
 //!
@@ -39,6 +40,8 @@ pub struct Layout {
     pub kernels: usize,
     /// Samples of history needed before φ is defined (the deepest lag + 1).
     pub span: usize,
+    /// Regressors the knots would need (above MAX_REGRESSORS the spec is refused).
+    needed: usize,
 }
 
 impl Layout {
@@ -50,23 +53,50 @@ impl Layout {
             knots: [0; MAX_REGRESSORS + 4],
             kernels: 0,
             span: spec.dense,
+            needed: 0,
         };
         let fixed = 1 + usize::from(l.level) + spec.dense - 1;
+        // The learnt banks' knots (geometric spacing), then each interval longer than
+        // `knot_cap` split evenly: the finer long lags of φ ([`super::coarsen`]).
+        let mut coarse = [0usize; MAX_REGRESSORS + 4];
+        let mut n_coarse = 0;
         let mut c = spec.knot_start.max(1);
         let mut width = spec.knot_first as f64;
-        let mut count = 0;
-        while count < l.knots.len() && c <= span {
-            l.knots[count] = c;
-            count += 1;
+        while n_coarse < coarse.len() && c <= span {
+            coarse[n_coarse] = c;
+            n_coarse += 1;
             c += (width.round() as usize).max(1);
             width *= spec.knot_growth;
         }
+        let mut count = 0;
+        for (m, &b) in coarse[..n_coarse].iter().enumerate() {
+            if m > 0 {
+                let a = coarse[m - 1];
+                let parts = (b - a).div_ceil(spec.knot_cap.max(1));
+                for p in 1..parts {
+                    if count < l.knots.len() {
+                        l.knots[count] = a + ((p * (b - a)) as f64 / parts as f64).round() as usize;
+                        count += 1;
+                    }
+                }
+            }
+            if count < l.knots.len() {
+                l.knots[count] = b;
+                count += 1;
+            }
+        }
+        l.needed = fixed + count.saturating_sub(4);
         l.kernels = count.saturating_sub(4).min(MAX_REGRESSORS - fixed);
         if l.kernels > 0 {
             // The deepest tap is c_{i+4} − 1 (the spline vanishes at its last knot).
             l.span = l.span.max(l.knots[l.kernels + 3]);
         }
         l
+    }
+
+    /// Regressors the spec's knots need before any cut at MAX_REGRESSORS.
+    pub fn needed(spec: &DirectSpec) -> usize {
+        Layout::new(spec).needed
     }
 
     /// Number of regressors n.

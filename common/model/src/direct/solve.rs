@@ -27,6 +27,39 @@ pub fn augmented<const N: usize, const M: usize>(mut a: [[f64; M]; N]) -> [f64; 
     x
 }
 
+/// Solves the m × m system `a` (row-major) x = `b` in place (x in `b`) by Gaussian
+/// elimination with partial pivoting; for systems sized at run time (a knot refinement,
+/// [`super::coarsen`]). A zero pivot leaves that unknown 0.
+pub fn dense(m: usize, a: &mut [f64], b: &mut [f64]) {
+    for c in 0..m {
+        let p = (c..m)
+            .max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))
+            .unwrap_or(c);
+        if p != c {
+            for k in 0..m {
+                a.swap(c * m + k, p * m + k);
+            }
+            b.swap(c, p);
+        }
+        let pivot = a[c * m + c];
+        if pivot == 0.0 {
+            continue;
+        }
+        for r in c + 1..m {
+            let f = a[r * m + c] / pivot;
+            for k in c..m {
+                a[r * m + k] -= f * a[c * m + k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    for r in (0..m).rev() {
+        let s: f64 = (r + 1..m).map(|k| a[r * m + k] * b[k]).sum();
+        let d = a[r * m + r];
+        b[r] = if d == 0.0 { 0.0 } else { (b[r] - s) / d };
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -36,6 +69,12 @@ mod tests {
         assert!(
             (x[0] - 1.0).abs() < 1e-12 && (x[1] - 2.0).abs() < 1e-12,
             "{x:?}"
+        );
+        let (mut a, mut b) = ([0.0, 1.0, 1.0, 1.0], [2.0, 3.0]);
+        super::dense(2, &mut a, &mut b);
+        assert!(
+            (b[0] - 1.0).abs() < 1e-12 && (b[1] - 2.0).abs() < 1e-12,
+            "{b:?}"
         );
     }
 }

@@ -40,6 +40,10 @@ pub struct DirectSpec {
     pub knot_first: usize,
     /// Growth factor of the knot spacing.
     pub knot_growth: f64,
+    /// Longest knot interval of φ, samples: a longer interval of the geometric spacing
+    /// is split evenly (the family bank's projections gain the resolution; the learnt
+    /// long bank keeps the unsplit knots, [`super::coarsen`]). `usize::MAX`: no split.
+    pub knot_cap: usize,
     /// How far back the kernels reach, seconds.
     pub span_s: f64,
     /// Span of the short bank (a prefix of the regressors), seconds; equal to `span_s`
@@ -85,6 +89,7 @@ impl DirectSpec {
             knot_start: 5,
             knot_first: 2,
             knot_growth: 1.1,
+            knot_cap: 80,
             span_s: 100.0,
             short_span_s: 10.0,
             forgetting: 0.9998,
@@ -132,6 +137,15 @@ impl DirectSpec {
         self.prefix_layout(self.short_span_s)
     }
 
+    /// The spec of the learnt long bank's regressors: φ's without the split of its
+    /// long knot intervals ([`super::coarsen`]).
+    pub fn learnt(&self) -> Self {
+        DirectSpec {
+            knot_cap: usize::MAX,
+            ..*self
+        }
+    }
+
     /// The layout of φ's prefix that spans at most `span_s` (the same knots, cut there).
     pub fn prefix_layout(&self, span_s: f64) -> super::regressors::Layout {
         let mut prefix = *self;
@@ -174,10 +188,17 @@ impl DirectSpec {
                 format!("{} is not in [1, 4]", self.knot_growth),
             );
         }
-        if self.knot_first == 0 || self.knot_start == 0 {
+        if self.knot_first == 0 || self.knot_start == 0 || self.knot_cap == 0 {
             return bad(
                 "knot_first",
                 "knots must start and be spaced at least 1 lag".into(),
+            );
+        }
+        let needed = super::regressors::Layout::needed(self);
+        if needed > MAX_REGRESSORS {
+            return bad(
+                "knot_cap",
+                format!("the knots need {needed} regressors, more than {MAX_REGRESSORS}"),
             );
         }
         if !(self.span_s.is_finite()

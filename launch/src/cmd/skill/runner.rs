@@ -190,6 +190,7 @@ fn tuned(mut spec: DirectSpec, tune: &[(String, f64)]) -> Result<DirectSpec, Str
             "knot_start" => spec.knot_start = *v as usize,
             "knot_first" => spec.knot_first = *v as usize,
             "knot_growth" => spec.knot_growth = *v,
+            "knot_cap" => spec.knot_cap = *v as usize,
             "span_s" => spec.span_s = *v,
             "short_span_s" => spec.short_span_s = *v,
             "forgetting" => spec.forgetting = *v,

@@ -19,7 +19,7 @@ const SCALE2: f64 = 25.0 * 4.0;
 /// noise_sd² + quantum²/12 of the presets' roll.
 const NOISE_VAR: f64 = 9.083333e-6;
 /// basis.py, "fixture h=10/20": RMS error of the best predictor over the 50 s prefix.
-const EXACT_RMS: [(usize, f64); 2] = [(10, 0.022016), (20, 0.074913)];
+const EXACT_RMS: [(usize, f64); 2] = [(10, 0.021939), (20, 0.074480)];
 
 /// n samples of a Gaussian sea with spectrum SCALE2 · ROLL (random-phase synthesis on a
 /// 0.001 rad/s grid: it repeats after 6283 s) and the same with white noise.
