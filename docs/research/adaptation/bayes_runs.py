@@ -25,7 +25,7 @@ without the split (φ before it). Optimistic for the predictor: the
 family is exactly the simulator's, the mean is known to be 0 and the noise variance is
 known. So its count of runs above 1.2x is about the least any learner can expect.
 
-    python3 bayes_runs.py roll 100 [seed]    # channel, runs (~40 s of set-up, then ~6 s a run)
+    python3 bayes_runs.py roll 100 [seed]    # channel, runs (~40 s of set-up, then ~12 s a run)
 """
 import sys
 
