@@ -5,9 +5,10 @@
 //! the cubic B-spline b_i on the knots c_i … c_{i+4} (lags). The knots start at
 //! `knot_start` and their spacing grows geometrically (`knot_first`·`knot_growth`^m,
 //! rounded) out to the span (100 s by default); an interval longer than `knot_cap` is
-//! split evenly (φ's long lags finer than the learnt long bank's, [`super::coarsen`]). The constant absorbs any offset (and,
-//! on an unwrapped yaw, a mean turn rate); the level (non-circular channels only: a
-//! heading has no fixed reference) carries the mean reversion of a stationary sea.
+//! split evenly (φ's long lags finer than the learnt long bank's, [`super::coarsen`]).
+//! The constant absorbs any offset (and, on an unwrapped yaw, a mean turn rate); the
+//! level (non-circular channels only: a heading has no fixed reference) carries the mean
+//! reversion of a stationary sea.
 //!
 //! Why smooth kernels over a long span: the Wiener predictor of a narrow-band sea from
 //! noisy samples is a smooth weight function over many wave periods. A weighted mean
