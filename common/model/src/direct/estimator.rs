@@ -821,6 +821,8 @@ impl DirectEstimator {
             tracing::debug!(
                 through = self.t,
                 shape = ?f.shape,
+                share = ?f.share,
+                drift = ?f.drift,
                 scale2 = f.scale2,
                 weight_1s = self.family_weight[(self.steps - self.reach).saturating_sub(1)],
                 long_weight_1s = self.weight[(self.steps - self.reach).saturating_sub(1)],
