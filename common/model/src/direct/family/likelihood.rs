@@ -290,8 +290,9 @@ impl BlockFit {
     }
 
     /// Profile log-likelihood of grid shape `i` and its scale: two Durbin–Levinson
-    /// passes, at the moment estimate of the scale and at its likelihood update ĉ = c·Q/n
-    /// (exact when the noise is negligible). Memoised per fit.
+    /// passes, at the moment estimate of the scale and at its likelihood update ĉ =
+    /// c·Q/(n − 1) (the restricted likelihood's, [`reml_loglik`]; exact when the noise is
+    /// negligible). Memoised per fit.
     fn evaluate(&mut self, i: usize, var: f64, block_noise: f64) -> (f64, f64, f64, f64) {
         if !self.seen[i].0.is_nan() {
             return self.seen[i];
@@ -320,7 +321,7 @@ impl BlockFit {
         }
         let c0 = ((var - block_noise) / r0).max(1e-6 * var / r0);
         let (ll0, quad, mu0, mv0) = self.loglik(i, c0, block_noise);
-        let c1 = c0 * quad / nb as f64;
+        let c1 = c0 * quad / nb.saturating_sub(1).max(1) as f64;
         let (ll1, _, mu1, mv1) = if c1.is_finite() && c1 > 0.0 {
             self.loglik(i, c1, block_noise)
         } else {
@@ -333,10 +334,10 @@ impl BlockFit {
         }
     }
 
-    /// Exact Gaussian log-likelihood (constants dropped) of the block means under
-    /// γ(k) = c·r_i(k) + noise·δ_k with the mean profiled out by generalised least squares,
+    /// Exact Gaussian restricted log-likelihood (constants dropped) of the block means
+    /// under γ(k) = c·r_i(k) + noise·δ_k, the mean estimated by generalised least squares,
     /// its quadratic form Q = (y − μ̂)ᵀΓ⁻¹(y − μ̂), μ̂ and its variance 1/(1ᵀΓ⁻¹1)
-    /// ([`gls_loglik`]).
+    /// ([`reml_loglik`]).
     ///
     /// Why GLS and not the record's mean: a minute of a narrow-band sea does not average
     /// out (part cycles), and the family has no power at 0 Hz, so subtracting the
@@ -351,7 +352,7 @@ impl BlockFit {
             *g = c * x;
         }
         self.gamma[0] += block_noise;
-        gls_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.scratch)
+        reml_loglik(&self.gamma, &self.y, &mut self.phi, &mut self.scratch)
     }
 }
 
@@ -458,6 +459,33 @@ pub(super) fn gls_loglik(
         return bad;
     }
     (-0.5 * (logdet + quad), quad, mu, 1.0 / s11)
+}
+
+/// [`gls_loglik`] restricted (REML): the likelihood of the record's contrasts, which do
+/// not depend on the mean, −½(ln det Γ + Q + ln 1ᵀΓ⁻¹1); the same tuple otherwise.
+///
+/// Why: with the mean profiled out the plain likelihood is that of a record whose mean
+/// is known to be the one that fits it best, so it credits a shape for the part of the
+/// record that the mean absorbs. That part is largest where a shape puts power near 0 Hz
+/// (long periods, broad peaks): 40–100 s of a narrow-band sea hold only a few cycles.
+/// The ln 1ᵀΓ⁻¹1 term charges a shape for the mean it lets float. Measured in the
+/// adaptation table (launch/adaptation-table.sh, seeds 13–48, 864 ratios): 841 → 845
+/// within 1.2× the limit, the deformation channels' pooled ratios up to 0.012 nearer
+/// (docs/research/adaptation/README.md, *Session 19*). A heading's fit keeps the plain
+/// likelihood: its turn-rate prior's [`super::heading::DRIFT_VAR_BIAS`] was measured with
+/// it, and restricted, the yaw's 192 ratios were 187 within 1.2× with that bias and 188
+/// with none, against 188.
+pub(super) fn reml_loglik(
+    g: &[f64],
+    y: &[f64],
+    phi: &mut [f64],
+    scratch: &mut [f64],
+) -> (f64, f64, f64, f64) {
+    let (ll, quad, mu, mean_var) = gls_loglik(g, y, phi, scratch);
+    if !(mean_var > 0.0 && mean_var.is_finite()) {
+        return (f64::NEG_INFINITY, f64::INFINITY, 0.0, 0.0);
+    }
+    (ll + 0.5 * mean_var.ln(), quad, mu, mean_var)
 }
 
 /// The running mean of N values over fits, each fit's weight `weight` (or 1/(fits + 1)
