@@ -94,6 +94,22 @@ const FAMILY_REJECTED_REFIT_S: f64 = 60.0;
 /// other (a fit across that transition is wild: measured Tp 16 s, 40× the power, for the
 /// rough sea's 11 s).
 const FAMILY_SETTLE_S: f64 = 5.0;
+/// At a change of sea state a level channel's family bank serves its last fit rescaled
+/// to the variance of this many seconds of newest samples (less the noise) until the new
+/// sea's first fit, instead of nothing ([`FamilyBank::rescale`]).
+///
+/// Why: the first fit needs FAMILY_SETTLE_S and a full first stage (45 s), and where the
+/// change is seen late that gap falls inside the minute the adaptation target scores.
+/// The late ones are changes of scale that the errors show only weakly: on a
+/// deformation channel the sensor noise bounds the error, so four times the variance
+/// raised the old β's errors only about twofold (def_bow, moderate → rough at 200 s,
+/// seed 38: the first 40 s of the new sea quiet, detected 47 s after the change, first
+/// fit at 92 s). The old shape at the new scale is that sea's predictor when only the
+/// scale changed, and it is weighed against the short bank (primed on the last 3.2 s)
+/// as any fit is.
+///
+/// [`FamilyBank::rescale`]: super::family::FamilyBank::rescale
+const RESCALE_S: f64 = 10.0;
 /// A refit of a bank whose weight had fallen below this starts its evidence afresh: a
 /// wild fit (a sea outside the family, the passage between two seas) would otherwise keep
 /// a good successor out for minutes of the 30 s memory.
@@ -297,6 +313,8 @@ pub struct DirectEstimator {
     /// The family bank had been rejected (every horizon's weight below FAMILY_REJECTED)
     /// when the fit in flight began.
     family_was_rejected: bool,
+    /// The installed β is a rescaled stand-in for the new sea's first fit (RESCALE_S).
+    family_stand_in: bool,
     beta_family: Box<[[f64; MAX_REGRESSORS]; MAX_STEPS]>,
     family_ready: bool,
     combine_family: [Combination; MAX_STEPS],
@@ -433,6 +451,7 @@ impl DirectEstimator {
             family_expected: [f64::NAN; MAX_STEPS + 1],
             family_expected_prev: f64::NAN,
             family_was_rejected: false,
+            family_stand_in: false,
             beta_family: Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]),
             family_ready: false,
             combine_family: [combine; MAX_STEPS],
@@ -749,11 +768,16 @@ impl DirectEstimator {
             return;
         }
         let noise = self.noise.mean.max(0.0);
-        let rejected = self
-            .family_weight
-            .iter()
-            .take(self.steps)
-            .all(|u| *u < FAMILY_REJECTED);
+        // A rescaled stand-in (RESCALE_S) is not the new sea's fit: its weight does not
+        // make the first fit a refit of a rejected bank (measured: it did, every fit then
+        // restarted its evidence and backed off, and the pitch's bank stayed at weight
+        // ~0 after moderate → rough).
+        let rejected = !self.family_stand_in
+            && self
+                .family_weight
+                .iter()
+                .take(self.steps)
+                .all(|u| *u < FAMILY_REJECTED);
         let clean = (done - self.clean_from) as usize;
         self.counters.family_fits += 1;
         // A level channel's refit after a rejected fit searches the whole grid rather
@@ -802,23 +826,38 @@ impl DirectEstimator {
         else {
             return;
         };
-        let Installed::Fit(fit) = installed else {
-            return;
+        let (fit, stand_in) = match installed {
+            Installed::Fit(fit) => (fit, false),
+            Installed::Rescaled(fit) => (fit, true),
+            Installed::Failed => return,
         };
         self.family_expected_prev = if self.family_ready && self.spec.circular {
             before
         } else {
             f64::NAN
         };
-        if !self.family_ready || self.family_was_rejected {
+        // The new sea's first fit starts its evidence afresh after a rescaled stand-in
+        // (RESCALE_S): the stand-in's errors say nothing of it (measured: kept, the
+        // combination's memory of a rescaled pitch of the old Tp held the first fits
+        // out, pitch pooled 1.03/1.04 → 1.18/1.35 in the adaptation table).
+        if !self.family_ready || self.family_was_rejected || self.family_stand_in {
             for c in self.combine_family.iter_mut() {
                 *c = Combination::new(c.s11.alpha);
+            }
+            if self.family_stand_in {
+                // The origins in flight were the stand-in's predictions: primed below
+                // with the new β, they must not also be scored with the stand-in's as
+                // their targets arrive (measured: they were, and the first fits of
+                // moderate → rough stayed at weight ~0 on the pitch).
+                self.family_valid.fill(false);
             }
             self.prime_family();
         }
         self.family_ready = true;
+        self.family_stand_in = stand_in;
         if let Some(f) = fit {
             tracing::debug!(
+                stand_in,
                 through = self.t,
                 shape = ?f.shape,
                 share = ?f.share,
@@ -1044,7 +1083,11 @@ impl DirectEstimator {
                 "direct model: change of sea state detected"
             );
             self.change_left = (CHANGE_HOLD_S / self.spec.dt) as u64;
+            let serving = self.family_ready;
             self.new_sea(self.t + (FAMILY_SETTLE_S / self.spec.dt) as u64);
+            if serving && !self.spec.circular {
+                self.rescale_family();
+            }
             let fast = 1.0 - self.spec.dt / CHANGE_FORGETTING_TAU_S;
             self.rls_short
                 .set_forgetting(fast.min(self.spec.forgetting));
@@ -1077,6 +1120,34 @@ impl DirectEstimator {
                 self.rls.set_forgetting(self.spec.forgetting);
                 self.rls_short.set_forgetting(self.spec.forgetting);
             }
+        }
+    }
+
+    /// Starts the rescale of the family bank's last fit to the variance of the newest
+    /// RESCALE_S of samples less the noise (see RESCALE_S).
+    fn rescale_family(&mut self) {
+        let k = (RESCALE_S / self.spec.dt).round() as usize;
+        let Some(bank) = self.family.as_mut() else {
+            return;
+        };
+        if k < 2 || !self.regs.filled(k) {
+            return;
+        }
+        let (mut m1, mut m2) = (0.0, 0.0);
+        for j in 0..k {
+            let z = self.regs.lag(j);
+            m1 += z;
+            m2 += z * z;
+        }
+        let noise = self.noise.mean.max(0.0);
+        let mean = m1 / k as f64;
+        let var = m2 / k as f64 - mean * mean - noise;
+        if var > 0.0 && bank.begin_rescale(self.t, var, noise) {
+            tracing::debug!(
+                through = self.t,
+                var,
+                "family bank: last fit rescaled to the new sea"
+            );
         }
     }
 

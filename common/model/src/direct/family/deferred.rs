@@ -37,6 +37,9 @@ struct Slot {
     noise: f64,
     /// A new sea since the last fit: search the whole grid.
     forget: bool,
+    /// The job is a rescale of the last fit to this sea variance, not a fit
+    /// ([`DeferredBank::begin_rescale`]).
+    rescale: Option<f64>,
     /// A job is waiting for the worker.
     job: bool,
     /// Its outcome is ready.
@@ -59,6 +62,11 @@ impl Slot {
         if std::mem::take(&mut self.panic_next) {
             panic!("a fit panicked (test)");
         }
+        if let Some(var) = self.rescale.take() {
+            self.ok = self.bank.rescale(var, self.noise, &mut self.beta);
+            self.finish_job();
+            return;
+        }
         if self.forget {
             self.bank.forget();
         }
@@ -67,6 +75,12 @@ impl Slot {
         self.ok = self
             .bank
             .refit_from(lag, self.origin, self.clean, self.noise, &mut self.beta);
+        self.finish_job();
+    }
+
+    /// The outcome of a job that set `ok` (and β): the expected error variances and the
+    /// fit, then done.
+    fn finish_job(&mut self) {
         if self.ok {
             for (h, e) in self.expected.iter_mut().enumerate() {
                 *e = if h == 0 {
@@ -108,16 +122,19 @@ enum Mode {
     },
 }
 
-/// A fit in flight: installed at sample `due`.
+/// A fit (or a rescale) in flight: installed at sample `due`.
 #[derive(Clone, Copy)]
 struct Pending {
     due: u64,
+    rescale: bool,
 }
 
 /// What [`DeferredBank::finish`] installed.
 pub enum Installed {
     /// A fit's β, its expected error variances and the fit.
     Fit(Option<Fit>),
+    /// The same of a rescale ([`DeferredBank::begin_rescale`]).
+    Rescaled(Option<Fit>),
     /// The fit failed (flat record, failed projection): β untouched.
     Failed,
 }
@@ -153,6 +170,7 @@ impl DeferredBank {
                 clean: 0,
                 noise: 0.0,
                 forget: false,
+                rescale: None,
                 job: false,
                 done: false,
                 ok: false,
@@ -269,6 +287,7 @@ impl DeferredBank {
             slot.clean = clean;
             slot.noise = noise;
             slot.forget = forget;
+            slot.rescale = None;
             slot.done = false;
             slot.ok = false;
         };
@@ -289,7 +308,51 @@ impl DeferredBank {
             }
         }
         self.forget = false;
-        self.pending = Some(Pending { due: t + FIT_DELAY });
+        self.pending = Some(Pending {
+            due: t + FIT_DELAY,
+            rescale: false,
+        });
+        true
+    }
+
+    /// Starts a rescale of the last fit to the sea variance `var` ([`FamilyBank::rescale`])
+    /// at sample `t`, installed as a fit is, at t + [`FIT_DELAY`]. The next fit still
+    /// searches the whole grid if a new sea was declared. False (nothing started) while
+    /// a job is in flight or the bank is off.
+    ///
+    /// Why through the slot: the bank, and its last fit, live with the worker. A fit
+    /// dropped by a new sea may still be running there; the lock then waits for it (a
+    /// few milliseconds, once per change), as [`Self::finish`] waits for a late one, so
+    /// the rescale is the same inline and on the worker.
+    pub fn begin_rescale(&mut self, t: u64, var: f64, noise: f64) -> bool {
+        if self.pending.is_some() {
+            return false;
+        }
+        let fill = |slot: &mut Slot| {
+            slot.noise = noise;
+            slot.forget = false;
+            slot.rescale = Some(var);
+            slot.done = false;
+            slot.ok = false;
+        };
+        match &mut self.mode {
+            Mode::Inline(slot) => {
+                fill(slot);
+                slot.run();
+            }
+            Mode::Moving | Mode::Dead => return false,
+            Mode::Worker { shared, .. } => {
+                let mut slot = lock(&shared.slot);
+                fill(&mut slot);
+                slot.job = true;
+                drop(slot);
+                shared.wake.notify_one();
+            }
+        }
+        self.pending = Some(Pending {
+            due: t + FIT_DELAY,
+            rescale: true,
+        });
         true
     }
 
@@ -302,7 +365,7 @@ impl DeferredBank {
         beta: &mut Beta,
         expected: &mut [f64; MAX_STEPS + 1],
     ) -> Option<Installed> {
-        let due = self.pending?.due;
+        let Pending { due, rescale } = self.pending?;
         if t < due {
             return None;
         }
@@ -311,7 +374,11 @@ impl DeferredBank {
             if slot.done && slot.ok {
                 *beta = *slot.beta;
                 *expected = slot.expected;
-                Installed::Fit(slot.last)
+                if rescale {
+                    Installed::Rescaled(slot.last)
+                } else {
+                    Installed::Fit(slot.last)
+                }
             } else {
                 Installed::Failed
             }
@@ -413,6 +480,44 @@ mod tests {
         assert_eq!(out[0], out[1]);
         assert!(expected[0][20].is_finite() && expected[0][20] == expected[1][20]);
         assert!(out[0][19].iter().any(|b| *b != 0.0));
+    }
+
+    /// A rescale of the last fit is installed as a fit is, at its due sample, the same
+    /// inline and on the worker, and it changes β; before any fit there is nothing to
+    /// rescale and the install reports a failure.
+    #[test]
+    fn a_rescale_is_installed_when_due_and_the_same_on_a_worker() {
+        let spec = DirectSpec::default_for(0.05, false, 1.0);
+        let regs = record(&spec);
+        let mut inline = DeferredBank::new(&spec).expect("bank");
+        let mut worker = DeferredBank::new(&spec).expect("bank");
+        worker.run_on_worker().expect("thread");
+        let mut fitted = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+        let mut out = [fitted.clone(), fitted.clone()];
+        let mut expected = [[f64::NAN; MAX_STEPS + 1]; 2];
+        for (i, bank) in [&mut inline, &mut worker].into_iter().enumerate() {
+            assert!(
+                bank.begin_rescale(0, 1.0, 1e-5),
+                "a job with no fit to rescale"
+            );
+            let got = bank.finish(FIT_DELAY, &mut out[i], &mut expected[i]);
+            assert!(matches!(got, Some(Installed::Failed)));
+            assert!(bank.begin(100, &regs, 1200, 1e-5));
+            assert!(bank
+                .finish(100 + FIT_DELAY, &mut out[i], &mut expected[i])
+                .is_some());
+            fitted.clone_from(&out[i]);
+            assert!(bank.begin_rescale(200, 4.0, 1e-5));
+            assert!(!bank.begin_rescale(201, 4.0, 1e-5), "one job in flight");
+            assert!(bank
+                .finish(200 + FIT_DELAY - 1, &mut out[i], &mut expected[i])
+                .is_none());
+            let got = bank.finish(200 + FIT_DELAY, &mut out[i], &mut expected[i]);
+            assert!(matches!(got, Some(Installed::Rescaled(Some(_)))));
+            assert_ne!(out[i], fitted, "the rescale changed nothing");
+        }
+        assert_eq!(out[0], out[1]);
+        assert!(expected[0][20].is_finite() && expected[0][20] == expected[1][20]);
     }
 
     /// A fit that panics on the worker does not hang the estimator: the install reports

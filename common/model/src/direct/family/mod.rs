@@ -89,6 +89,9 @@ pub struct FamilyBank {
     /// The projector of the last fit (its expected error variances).
     used: usize,
     last: Option<Fit>,
+    /// A level channel's last fit's mean in the samples' units (its record's origin
+    /// added), for [`Self::rescale`].
+    last_mean: f64,
     fits: u32,
     /// A heading's turn rate over its fits, kept across changes of sea state
     /// ([`heading::DriftPrior`]).
@@ -154,6 +157,7 @@ impl FamilyBank {
             projectors,
             used: 0,
             last: None,
+            last_mean: 0.0,
             fits: 0,
             drift: heading::DriftRecord::default(),
             shape: shape_prior::ShapePrior::default(),
@@ -224,6 +228,40 @@ impl FamilyBank {
         self.last
     }
 
+    /// Re-projects a level channel's last fit — its shape, mean and prefix — at the scale
+    /// that gives the sea variance `var`, and makes that the last fit. False (β
+    /// untouched) for a heading, before a fit, for a `var` that is not positive, or if
+    /// the projection fails. What a change of sea state serves until its first fit
+    /// (`DirectEstimator`, RESCALE_S).
+    pub fn rescale(
+        &mut self,
+        var: f64,
+        noise_var: f64,
+        beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
+    ) -> bool {
+        let Some(mut fit) = self.last else {
+            return false;
+        };
+        let projector = &mut self.projectors[self.used];
+        let unit = projector.shape_variance(&fit.shape);
+        if fit.drift.is_some() || !(var > 0.0 && var.is_finite() && unit > 0.0) {
+            return false;
+        }
+        fit.scale2 = var / unit;
+        let ok = projector.project(
+            &fit.shape,
+            fit.scale2,
+            noise_var,
+            self.last_mean,
+            fit.mean_var,
+            beta,
+        );
+        if ok {
+            self.last = Some(fit);
+        }
+        ok
+    }
+
     /// Fits the newest samples of `regs` — the longest stage's record within the
     /// `clean` samples of the current sea — and writes the fitted sea's β into `beta`
     /// (regressors beyond the prefix 0). False (β untouched) if the record is too short
@@ -288,6 +326,7 @@ impl FamilyBank {
         let projected = match fitted {
             Fitted::Level(fit) => {
                 let mean = fit.mean + origin;
+                self.last_mean = mean;
                 projector
                     .project(&fit.shape, fit.scale2, noise_var, mean, fit.mean_var, beta)
                     .then_some(fit)

@@ -166,6 +166,12 @@ impl Projector {
         }
     }
 
+    /// Variance of `shape` at unit scale over the cells (∫ S dω).
+    pub fn shape_variance(&mut self, shape: &Shape) -> f64 {
+        cells::integrate(shape, &self.edges, &mut self.density);
+        self.density.iter().sum()
+    }
+
     /// Regressors the projection fills (the layout's whole φ).
     pub fn regressors(&self) -> usize {
         self.n

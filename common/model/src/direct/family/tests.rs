@@ -701,3 +701,60 @@ fn gls_loglik_matches_a_dense_cholesky() {
         assert_eq!((quad_r, mu_r, mean_var_r), (quad, mu, mean_var));
     }
 }
+
+/// A change of scale alone (the rough preset's def_transverse at a quarter of its
+/// variance, then at its own): the quiet sea's fit rescaled to the strong sea's variance
+/// ([`FamilyBank::rescale`]) predicts the strong sea better than the fit as it was, and
+/// near the strong sea's own projection; rescaled to its own variance it is unchanged; a
+/// bank without a fit has nothing to rescale.
+#[test]
+fn a_fit_rescaled_to_a_stronger_sea_predicts_it() {
+    let (truth, scale2, noise_var) = (TRANSVERSE, TRANSVERSE_SCALE2, TRANSVERSE_NOISE_VAR);
+    let mut bank = FamilyBank::new(&spec()).expect("family bank");
+    let (_, quiet) = sea_of(&truth, scale2 / 4.0, noise_var, 0.02, 2 * FIFTY_S, 8);
+    let (x, y) = sea_of(&truth, scale2, noise_var, 0.02, 20_000, 9);
+    let mut fitted = Box::new([[0.0; MAX_REGRESSORS]; MAX_STEPS]);
+    let regs = record(&bank, &quiet);
+    assert!(bank.refit(&regs, 2 * FIFTY_S, noise_var, &mut fitted));
+    let fit = bank.last().expect("a fit");
+    let p = bank.used;
+    let own = fit.scale2 * bank.projectors[p].shape_variance(&fit.shape);
+
+    let mut same = fitted.clone();
+    assert!(bank.rescale(own, noise_var, &mut same));
+    let top = fitted.iter().flatten().fold(0.0f64, |m, b| m.max(b.abs()));
+    for (a, b) in fitted.iter().flatten().zip(same.iter().flatten()) {
+        assert!(
+            (a - b).abs() <= 1e-9 * top,
+            "rescaled to its own variance: {a} → {b}"
+        );
+    }
+
+    let mut rescaled = fitted.clone();
+    assert!(bank.rescale(4.0 * own, noise_var, &mut rescaled));
+    let rescaled_fit = bank.last().expect("the rescaled fit");
+    assert!((rescaled_fit.scale2 / fit.scale2 - 4.0).abs() < 1e-9);
+    assert_eq!(rescaled_fit.shape, fit.shape);
+
+    let exact = transverse_projection(&mut bank, 2 * FIFTY_S);
+    for h in [10, 20] {
+        let before = rms(&fitted, &x, &y, h, 2_000..20_000);
+        let after = rms(&rescaled, &x, &y, h, 2_000..20_000);
+        let reference = rms(&exact, &x, &y, h, 2_000..20_000);
+        eprintln!(
+            "h = {h}: the quiet sea's fit {:.3}, rescaled {:.3} × the strong sea's projection",
+            before / reference,
+            after / reference
+        );
+        assert!(after < 0.95 * before, "h = {h}: {after} against {before}");
+        assert!(
+            after < 1.10 * reference,
+            "h = {h}: {after} against {reference}"
+        );
+    }
+
+    let mut fresh = FamilyBank::new(&spec()).expect("family bank");
+    let untouched = fitted.clone();
+    assert!(!fresh.rescale(own, noise_var, &mut fitted), "before a fit");
+    assert_eq!(fitted, untouched);
+}
