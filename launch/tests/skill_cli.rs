@@ -330,6 +330,18 @@ fn a_level_channels_shape_is_kept_across_a_change_of_sea_state() {
     assert_adapted(&rows, |_| 1.25);
 }
 
+/// Adaptation, seed 38 (held out when it was first measured), change at 200 s, def_bow:
+/// the new sea's first 40 s were quiet, so the change was detected 47 s late and its
+/// first fit came 92 s after it. Until then a level channel's bank now serves its last
+/// fit rescaled to the newest 10 s's variance (the estimator's `RESCALE_S`). Measured
+/// 1.05/1.07 (0.5/1.0 s); without the stand-in 1.14/1.22, which the bound rejects.
+#[test]
+fn a_level_channels_last_fit_stands_in_rescaled_until_the_first_fit() {
+    let rows = adaptation(200, "38", "def_bow");
+    assert_eq!(rows.len(), 2);
+    assert_adapted(&rows, |_| 1.15);
+}
+
 #[test]
 fn bad_arguments_are_input_errors() {
     for args in [
