@@ -291,6 +291,16 @@ impl DeferredBank {
             slot.done = false;
             slot.ok = false;
         };
+        if !self.start(t, false, fill) {
+            return false;
+        }
+        self.forget = false;
+        true
+    }
+
+    /// Hands the job `fill` describes to the slot — run at once inline, or woken on the
+    /// worker — and makes it pending, due at t + [`FIT_DELAY`]. False if the bank is off.
+    fn start(&mut self, t: u64, rescale: bool, fill: impl FnOnce(&mut Slot)) -> bool {
         match &mut self.mode {
             Mode::Inline(slot) => {
                 fill(slot);
@@ -298,8 +308,9 @@ impl DeferredBank {
             }
             Mode::Moving | Mode::Dead => return false,
             Mode::Worker { shared, .. } => {
-                // The worker is idle here: the last fit was installed (or dropped by a new sea
-                // and long finished: fits are ≥ 10 s apart).
+                // The worker is idle here: the last fit was installed (or dropped by a new
+                // sea and long finished: fits are ≥ 10 s apart), or a dropped fit is
+                // finishing, which the lock waits for ([`Self::begin_rescale`]).
                 let mut slot = lock(&shared.slot);
                 fill(&mut slot);
                 slot.job = true;
@@ -307,10 +318,9 @@ impl DeferredBank {
                 shared.wake.notify_one();
             }
         }
-        self.forget = false;
         self.pending = Some(Pending {
             due: t + FIT_DELAY,
-            rescale: false,
+            rescale,
         });
         true
     }
@@ -335,25 +345,7 @@ impl DeferredBank {
             slot.done = false;
             slot.ok = false;
         };
-        match &mut self.mode {
-            Mode::Inline(slot) => {
-                fill(slot);
-                slot.run();
-            }
-            Mode::Moving | Mode::Dead => return false,
-            Mode::Worker { shared, .. } => {
-                let mut slot = lock(&shared.slot);
-                fill(&mut slot);
-                slot.job = true;
-                drop(slot);
-                shared.wake.notify_one();
-            }
-        }
-        self.pending = Some(Pending {
-            due: t + FIT_DELAY,
-            rescale: true,
-        });
-        true
+        self.start(t, true, fill)
     }
 
     /// At sample `t`: installs the fit in flight if it is due — β into `beta` and the
