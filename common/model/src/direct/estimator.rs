@@ -844,11 +844,13 @@ impl DirectEstimator {
             for c in self.combine_family.iter_mut() {
                 *c = Combination::new(c.s11.alpha);
             }
-            if self.family_stand_in {
-                // The origins in flight were the stand-in's predictions: primed below
-                // with the new β, they must not also be scored with the stand-in's as
-                // their targets arrive (measured: they were, and the first fits of
-                // moderate → rough stayed at weight ~0 on the pitch).
+            if self.family_stand_in || self.family_was_rejected {
+                // The origins in flight were the stand-in's (or the rejected fit's)
+                // predictions: primed below with the new β, they must not also be scored
+                // with the old one's as their targets arrive (measured: they were, and
+                // after a stand-in the first fits of moderate → rough stayed at weight ~0
+                // on the pitch; after a rejected fit, def_mast seed 26 at 200 s
+                // 1.13/1.23 → 1.09/1.16 in the adaptation table).
                 self.family_valid.fill(false);
             }
             self.prime_family();
