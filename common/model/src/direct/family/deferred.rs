@@ -340,7 +340,6 @@ impl DeferredBank {
         }
         let fill = |slot: &mut Slot| {
             slot.noise = noise;
-            slot.forget = false;
             slot.rescale = Some(var);
             slot.done = false;
             slot.ok = false;

@@ -239,12 +239,12 @@ impl FamilyBank {
         noise_var: f64,
         beta: &mut [[f64; MAX_REGRESSORS]; MAX_STEPS],
     ) -> bool {
-        let Some(mut fit) = self.last else {
+        let Some(mut fit) = self.last.filter(|f| f.drift.is_none()) else {
             return false;
         };
         let projector = &mut self.projectors[self.used];
         let unit = projector.shape_variance(&fit.shape);
-        if fit.drift.is_some() || !(var > 0.0 && var.is_finite() && unit > 0.0) {
+        if !(var > 0.0 && var.is_finite() && unit > 0.0) {
             return false;
         }
         fit.scale2 = var / unit;

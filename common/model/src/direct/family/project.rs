@@ -166,7 +166,8 @@ impl Projector {
         }
     }
 
-    /// Variance of `shape` at unit scale over the cells (∫ S dω).
+    /// Variance of `shape` at unit scale over the cells (∫ S dω); its power per cell is
+    /// left in `density`.
     pub fn shape_variance(&mut self, shape: &Shape) -> f64 {
         cells::integrate(shape, &self.edges, &mut self.density);
         self.density.iter().sum()
@@ -339,8 +340,7 @@ impl Projector {
         }
         let q = self.nu.len();
         let m = self.n - 1;
-        cells::integrate(shape, &self.edges, &mut self.density);
-        let vx: f64 = self.density.iter().sum();
+        let vx = self.shape_variance(shape);
         if !(vx.is_finite() && vx > 0.0) {
             return false;
         }
