@@ -277,9 +277,10 @@ impl BlockFit {
             return None;
         }
         let (loglik, scale2, mean, mean_var) = self.evaluate(top.1, var, block_noise);
+        let shape = self.between_points(top.1, var, block_noise);
         Some(Fit {
             index: top.1,
-            shape: spectrum::grid_shape(top.1),
+            shape,
             drift: None,
             share: None,
             scale2,
@@ -287,6 +288,45 @@ impl BlockFit {
             mean_var,
             loglik,
         })
+    }
+
+    /// The maximum between the grid's points: along each axis, the vertex of the parabola
+    /// through the (penalised) log-likelihood of grid point `i` and its two neighbours,
+    /// within half a step of `i` (0 where `i` is at the grid's edge or the parabola is not
+    /// concave); the scale stays the one profiled at `i`.
+    ///
+    /// Why: the grid's steps (Tn 10 %, ζ 40 %) cost a projection up to several per cent
+    /// where the data place the shape better (the rough roll, moderate → rough at 250 s,
+    /// seed 27, 60–120 s after the change, the bank's β alone at 1.0 s: at the true shape
+    /// 1.246× the limit, at the grid point nearest to it 1.278×; its fits on the grid
+    /// 1.351×, between the points 1.254×). The neighbours along the axes are in the fit's
+    /// memo already (the climb stopped at `i`), so this costs three parabolas.
+    fn between_points(&mut self, i: usize, var: f64, block_noise: f64) -> Shape {
+        let prior = self.prior;
+        let score = |fit: &mut Self, j: usize| {
+            let ll = fit.evaluate(j, var, block_noise).0;
+            if prior.is_active() {
+                ll - prior.penalty(&spectrum::grid_shape(j))
+            } else {
+                ll
+            }
+        };
+        let centre = score(self, i);
+        let mut offset = [0.0; 3];
+        for (a, o) in offset.iter_mut().enumerate().take(spectrum::axes(i)) {
+            let (Some(lo), Some(hi)) = (
+                spectrum::axis_neighbour(i, a, -1),
+                spectrum::axis_neighbour(i, a, 1),
+            ) else {
+                continue;
+            };
+            let (l, h) = (score(self, lo), score(self, hi));
+            let curvature = l - 2.0 * centre + h;
+            if l.is_finite() && h.is_finite() && centre.is_finite() && curvature < 0.0 {
+                *o = (0.5 * (l - h) / curvature).clamp(-0.5, 0.5);
+            }
+        }
+        spectrum::shape_between(i, offset)
     }
 
     /// Profile log-likelihood of grid shape `i` and its scale: two Durbin–Levinson

@@ -135,6 +135,44 @@ fn from_coordinates(response: bool, k: [usize; 3]) -> usize {
     }
 }
 
+/// The neighbour of grid index `i` one step along axis `a` (0: Tp or the period, 1: Tn
+/// or α, 2: ζ) in direction `dir` (±1), if the grid has it.
+pub fn axis_neighbour(i: usize, a: usize, dir: i64) -> Option<usize> {
+    let (mut k, len) = coordinates(i);
+    let v = k[a] as i64 + dir;
+    (v >= 0 && v < len[a] as i64).then(|| {
+        k[a] = v as usize;
+        from_coordinates(i < RESPONSE_LEN, k)
+    })
+}
+
+/// The number of axes of grid index `i`'s sub-grid (3 for a response shape, 2 for a
+/// Gaussian one).
+pub fn axes(i: usize) -> usize {
+    if i < RESPONSE_LEN {
+        3
+    } else {
+        2
+    }
+}
+
+/// The shape at grid index `i` moved by `offset[a]` grid steps along each axis `a`:
+/// between the grid's points, on its geometric axes (a Gaussian shape ignores the
+/// third).
+pub fn shape_between(i: usize, offset: [f64; 3]) -> Shape {
+    match grid_shape(i) {
+        Shape::Response { tp, tn, zeta } => Shape::Response {
+            tp: tp * TP_AXIS.1.powf(offset[0]),
+            tn: tn * TN_AXIS.1.powf(offset[1]),
+            zeta: zeta * ZETA_AXIS.1.powf(offset[2]),
+        },
+        Shape::Gaussian { period, alpha } => Shape::Gaussian {
+            period: period * PERIOD_AXIS.1.powf(offset[0]),
+            alpha: alpha * ALPHA_AXIS.1.powf(offset[1]),
+        },
+    }
+}
+
 /// Calls `f` with every grid neighbour of `i` in its own sub-grid: the 26 (8 for a
 /// Gaussian) of the surrounding cube, or with `axes_only` the 6 (4) along the axes.
 pub fn for_each_neighbour(i: usize, axes_only: bool, mut f: impl FnMut(usize)) {
@@ -215,6 +253,60 @@ mod tests {
         assert!(peak > 0.571 && peak < 0.70, "peak at {peak}");
         assert_eq!(s.density(0.0), 0.0);
         assert!(s.density(5.0) < 1e-4 * s.density(peak));
+    }
+
+    #[test]
+    fn axis_neighbours_and_shapes_between_them() {
+        let i = index(5, 7, 2);
+        assert_eq!(axis_neighbour(i, 0, 1), Some(index(6, 7, 2)));
+        assert_eq!(axis_neighbour(i, 1, -1), Some(index(5, 6, 2)));
+        assert_eq!(axis_neighbour(i, 2, 1), Some(index(5, 7, 3)));
+        assert_eq!(axis_neighbour(index(0, 7, 2), 0, -1), None);
+        assert_eq!(axis_neighbour(index(5, 7, ZETA_AXIS.2 - 1), 2, 1), None);
+        let g = gaussian_index(3, 4);
+        assert_eq!(axis_neighbour(g, 1, 1), Some(gaussian_index(3, 5)));
+        assert_eq!(
+            axis_neighbour(g, 2, 1),
+            None,
+            "a Gaussian shape has two axes"
+        );
+        assert_eq!((axes(i), axes(g)), (3, 2));
+        // Whole steps land on the neighbours; half a step on their geometric means.
+        assert_eq!(shape_between(i, [0.0; 3]), grid_shape(i));
+        let close = |a: Shape, b: Shape| match (a, b) {
+            (
+                Shape::Response { tp, tn, zeta },
+                Shape::Response {
+                    tp: p,
+                    tn: n,
+                    zeta: z,
+                },
+            ) => {
+                (tp / p - 1.0).abs() < 1e-12
+                    && (tn / n - 1.0).abs() < 1e-12
+                    && (zeta / z - 1.0).abs() < 1e-12
+            }
+            (
+                Shape::Gaussian { period, alpha },
+                Shape::Gaussian {
+                    period: p,
+                    alpha: a,
+                },
+            ) => (period / p - 1.0).abs() < 1e-12 && (alpha / a - 1.0).abs() < 1e-12,
+            _ => false,
+        };
+        assert!(close(
+            shape_between(i, [1.0, -1.0, 1.0]),
+            grid_shape(index(6, 6, 3))
+        ));
+        assert!(close(
+            shape_between(g, [-1.0, 1.0, 0.0]),
+            grid_shape(gaussian_index(2, 5))
+        ));
+        let Shape::Response { tn, .. } = shape_between(i, [0.0, 0.5, 0.0]) else {
+            panic!("a response shape");
+        };
+        assert!((tn - (axis(TN_AXIS, 7) * axis(TN_AXIS, 8)).sqrt()).abs() < 1e-12);
     }
 
     #[test]
