@@ -258,9 +258,7 @@ impl BlockFit {
         self.free = Some(spectrum::grid_shape(top.1));
         let prior = self.prior;
         let top = if prior.is_active() {
-            let penalised = |fit: &mut Self, i: usize| {
-                fit.evaluate(i, var, block_noise).0 - prior.penalty(&spectrum::grid_shape(i))
-            };
+            let penalised = |fit: &mut Self, i: usize| fit.penalised(i, var, block_noise);
             let mut starts: [(f64, usize); 4] = [(f64::NEG_INFINITY, 0); 4];
             starts[0] = (penalised(self, top.1), top.1);
             for c in prior.centres().into_iter().flatten() {
@@ -302,15 +300,7 @@ impl BlockFit {
     /// 1.351×, between the points 1.254×). The neighbours along the axes are in the fit's
     /// memo already (the climb stopped at `i`), so this costs three parabolas.
     fn between_points(&mut self, i: usize, var: f64, block_noise: f64) -> Shape {
-        let prior = self.prior;
-        let score = |fit: &mut Self, j: usize| {
-            let ll = fit.evaluate(j, var, block_noise).0;
-            if prior.is_active() {
-                ll - prior.penalty(&spectrum::grid_shape(j))
-            } else {
-                ll
-            }
-        };
+        let score = |fit: &mut Self, j: usize| fit.penalised(j, var, block_noise);
         let centre = score(self, i);
         let mut offset = [0.0; 3];
         for (a, o) in offset.iter_mut().enumerate().take(spectrum::axes(i)) {
@@ -327,6 +317,12 @@ impl BlockFit {
             }
         }
         spectrum::shape_between(i, offset)
+    }
+
+    /// The profile log-likelihood of grid shape `i` less the shape prior's penalty (0
+    /// without a prior): what the fit maximises.
+    fn penalised(&mut self, i: usize, var: f64, block_noise: f64) -> f64 {
+        self.evaluate(i, var, block_noise).0 - self.prior.penalty(&spectrum::grid_shape(i))
     }
 
     /// Profile log-likelihood of grid shape `i` and its scale: two Durbin–Levinson

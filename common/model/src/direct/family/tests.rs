@@ -638,7 +638,7 @@ fn a_level_channels_shape_prior_narrows_its_short_fits() {
         "rms ln(period / true): alone {alone_ln:.3}, with the prior {prior_ln:.3}; \
          1 s ahead against the true shape: {alone_r:.3} and {prior_r:.3}"
     );
-    assert!(prior_ln <= alone_ln, "{prior_ln} vs {alone_ln}");
+    assert!(prior_ln < alone_ln, "{prior_ln} vs {alone_ln}");
     assert!(prior_r < alone_r - 0.005, "{prior_r} vs {alone_r}");
 }
 
