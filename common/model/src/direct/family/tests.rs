@@ -761,3 +761,57 @@ fn a_fit_rescaled_to_a_stronger_sea_predicts_it() {
     assert!(!fresh.rescale(own, noise_var, &mut fitted), "before a fit");
     assert_eq!(fitted, untouched);
 }
+
+/// The family's members are the simulator's correlations: the rough preset's roll and
+/// pitch (a JONSWAP through a one-degree-of-freedom response, Hs² · gain² the scale) and
+/// def_transverse (the paper's Gaussian, σ² the scale), the shape's density integrated
+/// against cos ωτ, against `swellcast_sea`'s lag table. Why: every "true shape" figure
+/// (the projection's tests, docs/research/adaptation) assumes the two agree; measured
+/// within 1·10⁻⁸ of the variance at every lag to 120 s (bound 10⁻⁷; a pitch damping of
+/// 0.31 for 0.3 misses it by 2 % at lag 0).
+#[test]
+fn the_family_holds_the_simulators_correlations() {
+    use swellcast_sea::SeaConfig;
+    let cfg = SeaConfig::preset("rough").expect("the rough preset");
+    let members = [
+        ("roll", ROLL, SCALE2),
+        (
+            "pitch",
+            Shape::Response {
+                tp: 11.0,
+                tn: 5.5,
+                zeta: 0.3,
+            },
+            25.0 * 0.25,
+        ),
+        ("def_transverse", TRANSVERSE, TRANSVERSE_SCALE2),
+    ];
+    let lags = [
+        0usize, 7, 20, 60, 100, 200, 400, 800, 1200, 1600, 2000, 2399,
+    ];
+    for (name, shape, scale2) in members {
+        let ch = cfg.channel_index(name).expect("a preset channel");
+        let table = cfg.channels[ch]
+            .correlation
+            .lag_table(0.0, DT, lags[lags.len() - 1] + 1);
+        // r(τ) = ∫₀^∞ S(ω) cos ωτ dω by the midpoint rule on a grid fine enough for
+        // τ = 120 s (2·10⁻⁵ rad/s · 120 s = 2.4·10⁻³ rad a cell).
+        let dw = 2e-5;
+        let mut r = [0.0; 12];
+        for q in 0..(8.0 / dw) as usize {
+            let w = (q as f64 + 0.5) * dw;
+            let s = scale2 * shape.density(w) * dw;
+            for (rv, k) in r.iter_mut().zip(lags) {
+                *rv += s * (w * k as f64 * DT).cos();
+            }
+        }
+        let var = table[0][0];
+        for (rv, k) in r.iter().zip(lags) {
+            let sim = table[k][0];
+            assert!(
+                (rv - sim).abs() < 1e-7 * var,
+                "{name} at lag {k}: the family's {rv:.9e} against the simulator's {sim:.9e}"
+            );
+        }
+    }
+}
