@@ -303,7 +303,7 @@ impl BlockFit {
         let score = |fit: &mut Self, j: usize| fit.penalised(j, var, block_noise);
         let centre = score(self, i);
         let mut offset = [0.0; 3];
-        for (a, o) in offset.iter_mut().enumerate().take(spectrum::axes(i)) {
+        for (a, o) in offset.iter_mut().enumerate() {
             let (Some(lo), Some(hi)) = (
                 spectrum::axis_neighbour(i, a, -1),
                 spectrum::axis_neighbour(i, a, 1),

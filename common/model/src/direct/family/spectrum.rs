@@ -136,7 +136,8 @@ fn from_coordinates(response: bool, k: [usize; 3]) -> usize {
 }
 
 /// The neighbour of grid index `i` one step along axis `a` (0: Tp or the period, 1: Tn
-/// or α, 2: ζ) in direction `dir` (±1), if the grid has it.
+/// or α, 2: ζ) in direction `dir` (±1), if the grid has it (a Gaussian shape has none
+/// along the third: that axis has length 1).
 pub fn axis_neighbour(i: usize, a: usize, dir: i64) -> Option<usize> {
     let (mut k, len) = coordinates(i);
     let v = k[a] as i64 + dir;
@@ -144,16 +145,6 @@ pub fn axis_neighbour(i: usize, a: usize, dir: i64) -> Option<usize> {
         k[a] = v as usize;
         from_coordinates(i < RESPONSE_LEN, k)
     })
-}
-
-/// The number of axes of grid index `i`'s sub-grid (3 for a response shape, 2 for a
-/// Gaussian one).
-pub fn axes(i: usize) -> usize {
-    if i < RESPONSE_LEN {
-        3
-    } else {
-        2
-    }
 }
 
 /// The shape at grid index `i` moved by `offset[a]` grid steps along each axis `a`:
@@ -266,11 +257,10 @@ mod tests {
         let g = gaussian_index(3, 4);
         assert_eq!(axis_neighbour(g, 1, 1), Some(gaussian_index(3, 5)));
         assert_eq!(
-            axis_neighbour(g, 2, 1),
-            None,
+            (axis_neighbour(g, 2, 1), axis_neighbour(g, 2, -1)),
+            (None, None),
             "a Gaussian shape has two axes"
         );
-        assert_eq!((axes(i), axes(g)), (3, 2));
         // Whole steps land on the neighbours; half a step on their geometric means.
         assert_eq!(shape_between(i, [0.0; 3]), grid_shape(i));
         let close = |a: Shape, b: Shape| match (a, b) {
