@@ -797,7 +797,7 @@ fn the_family_holds_the_simulators_correlations() {
         // r(τ) = ∫₀^∞ S(ω) cos ωτ dω by the midpoint rule on a grid fine enough for
         // τ = 120 s (2·10⁻⁵ rad/s · 120 s = 2.4·10⁻³ rad a cell).
         let dw = 2e-5;
-        let mut r = [0.0; 12];
+        let mut r = lags.map(|_| 0.0);
         for q in 0..(8.0 / dw) as usize {
             let w = (q as f64 + 0.5) * dw;
             let s = scale2 * shape.density(w) * dw;
