@@ -198,3 +198,86 @@ fn non_positive_definite_cross_table_exits_2_naming_the_key() {
     let t = std::fs::read_to_string(truth).unwrap();
     assert!(t.lines().nth(1).unwrap().ends_with(",NaN,NaN"), "{t}");
 }
+
+/// SMALL with the yaw's wave part holding 0.1 of the roll's latent.
+const MIXED: &str = r#"
+dt = 0.05
+mixing = [[1.0, 0.0], [0.1, 1.0]]
+[[channel]]
+name = "roll"
+correlation = { kind = "gauss-cos", sigma = 2.0, alpha = 0.05, period = 6.0 }
+noise_sd = 0.003
+[[channel]]
+name = "yaw"
+correlation = { kind = "gauss-cos", sigma = 0.2, alpha = 0.05, period = 8.0 }
+noise_sd = 0.005
+[channel.heading]
+course = 10.0
+drift = { kind = "gauss-cos", sigma = 0.05, alpha = 0.01 }
+"#;
+
+#[test]
+fn joint_limits_sit_beside_each_channels_own() {
+    let d = dir("joint");
+    let sea = d.join("sea.toml");
+    std::fs::write(&sea, MIXED).unwrap();
+    let limits = d.join("limits.json");
+    let st = bin()
+        .args([
+            "simulate",
+            "--sea",
+            sea.to_str().unwrap(),
+            "--duration",
+            "1",
+        ])
+        .args(["--output", d.join("s.csv").to_str().unwrap()])
+        .args([
+            "--limits",
+            limits.to_str().unwrap(),
+            "--horizon",
+            "0.5,1.0",
+            "--joint",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let lim: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&limits).unwrap()).unwrap();
+    let rows = lim["limits"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for row in rows {
+        let own = row["own"]["angle_rms"].as_f64().unwrap();
+        let joint = row["joint"]["angle_rms"].as_f64().unwrap();
+        let ratio = joint / own;
+        match row["channel"].as_str().unwrap() {
+            // The roll's past is nearly all it needs; the yaw's share of roll is seen by
+            // the roll at ten times the amplitude.
+            "roll" => assert!((0.99..=1.0 + 1e-9).contains(&ratio), "roll {ratio}"),
+            "yaw" => assert!(ratio < 0.97, "yaw {ratio}"),
+            other => panic!("unexpected channel {other}"),
+        }
+        // a heading's own limit is its increments' (as `swellcast skill` scores it), above
+        // the wave part's lower bound in `limit`
+        if row["channel"] == "yaw" {
+            assert!(own > row["limit"]["angle_rms"].as_f64().unwrap());
+        }
+    }
+    // without --limits, --joint is refused
+    let st = bin()
+        .args([
+            "simulate",
+            "--sea",
+            sea.to_str().unwrap(),
+            "--duration",
+            "1",
+            "--joint",
+        ])
+        .args(["--output", d.join("t.csv").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+}

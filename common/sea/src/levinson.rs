@@ -100,6 +100,16 @@ impl Whittle {
         &self.v
     }
 
+    /// Ψ_{n,1..n} (block j−1 is Ψ_{nj}): the backward filter, X̂_0 = Σ_j Ψ_{nj} X_j.
+    pub fn backward(&self) -> &[f64] {
+        &self.psi[..self.order * self.q * self.q]
+    }
+
+    /// chol(Ṽ_n), the backward innovation covariance's factor.
+    pub fn backward_innovation_factor(&self) -> &[f64] {
+        &self.chol_vt
+    }
+
     /// Raises the order by one. Allocation-free.
     pub fn advance(&mut self) -> Result<(), PdLoss> {
         let (q, n) = (self.q, self.order);

@@ -87,11 +87,11 @@ pub(crate) fn optimal_weights(
 }
 
 /// Γ (first row), the three right-hand sides and the three target variances.
-struct IncrementProblem {
-    gamma: Vec<f64>,
-    rhs: [Vec<f64>; 3],
-    targets: [f64; 3],
-    smooth: bool,
+pub(crate) struct IncrementProblem {
+    pub gamma: Vec<f64>,
+    pub rhs: [Vec<f64>; 3],
+    pub targets: [f64; 3],
+    pub smooth: bool,
 }
 
 impl IncrementProblem {
@@ -106,7 +106,7 @@ impl IncrementProblem {
         }
     }
 
-    fn build(
+    pub(crate) fn build(
         cfg: &SeaConfig,
         channel: usize,
         horizon_s: f64,

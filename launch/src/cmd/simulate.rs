@@ -5,7 +5,10 @@
 use crate::error::{CliError, CliResult};
 use std::path::PathBuf;
 use swellcast_csv::{SeriesWriter, TruthWriter};
-use swellcast_sea::{prediction_limit, SeaConfig, SeaError, SeaGenerator, SeaSample};
+use swellcast_sea::{
+    heading_prediction_limit, joint_prediction_limits, prediction_limit, JointTarget, SeaConfig,
+    SeaError, SeaGenerator, SeaSample,
+};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -30,6 +33,12 @@ pub struct Args {
     /// Horizons (s) for `--limits`, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.25,0.5,1.0")]
     pub horizon: Vec<f64>,
+    /// With `--limits`: also each channel's joint limit, from the noisy pasts of every
+    /// channel (`joint`), beside its own limit as `swellcast skill` scores it (`own`: a
+    /// heading's from its increments). A block-Toeplitz solve over all channels: seconds
+    /// to a minute for the presets.
+    #[arg(long, requires = "limits")]
+    pub joint: bool,
     /// Print the build report (order L and diagonal correction per latent) on stderr.
     #[arg(short, long)]
     pub verbose: bool,
@@ -121,12 +130,33 @@ pub fn run(args: Args) -> CliResult {
         }
     }
     if let Some(p) = &args.limits {
+        let targets: Vec<JointTarget> = (0..n)
+            .flat_map(|channel| {
+                args.horizon
+                    .iter()
+                    .map(move |&horizon_s| JointTarget { channel, horizon_s })
+            })
+            .collect();
+        let joint = if args.joint {
+            Some(joint_prediction_limits(&cfg, &targets, None).map_err(sea_error)?)
+        } else {
+            None
+        };
         let mut limits = Vec::new();
-        for (i, name) in names.iter().enumerate() {
-            for &h in &args.horizon {
-                let l = prediction_limit(&cfg, i, h).map_err(sea_error)?;
-                limits.push(serde_json::json!({ "channel": name, "limit": l }));
+        for (k, t) in targets.iter().enumerate() {
+            let (i, h) = (t.channel, t.horizon_s);
+            let l = prediction_limit(&cfg, i, h).map_err(sea_error)?;
+            let mut entry = serde_json::json!({ "channel": names[i], "limit": l });
+            if let Some(joint) = &joint {
+                let own = if cfg.channels[i].heading.is_some() {
+                    heading_prediction_limit(&cfg, i, h).map_err(sea_error)?
+                } else {
+                    l
+                };
+                entry["own"] = serde_json::json!(own);
+                entry["joint"] = serde_json::json!(joint[k]);
             }
+            limits.push(entry);
         }
         let doc = serde_json::json!({
             "sea": report.sea, "dt": cfg.dt, "seed": args.seed, "samples": samples as u64,

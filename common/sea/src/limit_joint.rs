@@ -1,0 +1,369 @@
+//! The joint prediction limit: the minimum mean-square error of the best linear predictor
+//! of one channel's angle, rate and acceleration at t_K + h from the noisy pasts of
+//! *every* channel of the sea, where [`crate::prediction_limit`] and
+//! [`crate::heading_prediction_limit`] use the channel's own past alone.
+//!
+//! Why: the mixing matrix puts one latent into several channels (in the presets the
+//! yaw holds 0.05 of the roll's latent, def_mast 0.5 of def_transverse's), so the other
+//! channels' pasts hold part of a channel's future that its own past does not. The
+//! univariate limit is the skill tables' yardstick; this one says how far below it a
+//! predictor that uses its neighbours could go (docs/research/cross-channel).
+//!
+//! The past is the vector Y_{K−j} = (v_1, …, v_p)(K − j), j = 0..n−1, with v_a the
+//! sample y_a of a level channel and the increment d_a = y_a(K−j) − y_a(K−j−1) of a
+//! heading (a predictor of a heading with a finite error is a function of its increments,
+//! see [`crate::limit_increments`]). Y is stationary with block covariances
+//! Γ(s) = E[Y_{t+s} Y_tᵀ], built from S_ab(τ) = Σ_l M_al M_bl R_l(τ) (latents are
+//! independent):
+//! * level a, level b: S_ab(s), plus the noise σ_a² at s = 0 when a = b;
+//! * heading a, level b: S_ab(s) − S_ab(s − 1); level a, heading b: S_ab(s) − S_ab(s + 1);
+//! * headings a ≠ b: 2S_ab(s) − S_ab(s + 1) − S_ab(s − 1);
+//! * heading a = b: the increments' own covariance (turn rate and noise included).
+//!
+//! The target Z (x_c⁽ᵐ⁾(t_K + h) of a level channel; z(t_K + h) − y_K, z′, z″ of a
+//! heading) has c(j) = Cov(Y_{K−j}, Z) from the same sums at h + jΔt. The MSE is
+//! Var Z − cᵀ T⁻¹ c for the block Toeplitz T of the past, computed by Whittle's
+//! multivariate recursion (the paper's (27)–(30), [`crate::levinson`]) through the
+//! backward innovations, newest sample first: ε̃_k = Y_{K−k} − Σ_{j=1..k} Ψ_{kj} Y_{K−k+j}
+//! are uncorrelated with covariances Ṽ_k, so
+//! MSE = Var Z − Σ_k g_kᵀ Ṽ_k⁻¹ g_k, g_k = c(k) − Σ_j Ψ_{kj} c(k − j),
+//! and the partial sum over k < n/2 is the limit from the newest half of the past.
+//! O(n² p³) for the recursion and O(n² p²) per target.
+
+use crate::config::SeaConfig;
+use crate::correlation::DERIVATIVES;
+use crate::error::SeaError;
+use crate::levinson::{Whittle, PIVOT_FLOOR};
+use crate::limit::{check_channel, check_horizon, check_whole_samples, WienerLimit, MIN_PAST};
+use crate::limit_increments::IncrementProblem;
+
+/// One target of [`joint_prediction_limits`]: a channel (index into `cfg.channels`) at
+/// a horizon (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTarget {
+    pub channel: usize,
+    pub horizon_s: f64,
+}
+
+/// The joint limit of each target, in order: see the module documentation. The past is
+/// n = max(2L, [`MIN_PAST`]) samples of every channel (L the longest order among all
+/// latents and turn rates), or `past`. `[[cross]]` groups are refused.
+pub fn joint_prediction_limits(
+    cfg: &SeaConfig,
+    targets: &[JointTarget],
+    past: Option<usize>,
+) -> Result<Vec<WienerLimit>, SeaError> {
+    if !cfg.cross.is_empty() {
+        return Err(SeaError::config(
+            "cross",
+            "the joint limit does not cover [[cross]] groups",
+        ));
+    }
+    for t in targets {
+        check_channel(cfg, t.channel)?;
+        check_horizon(t.horizon_s)?;
+        let smooth = smooth_row(cfg, t.channel);
+        check_whole_samples(t.horizon_s, t.horizon_s / cfg.dt, smooth)?;
+    }
+    let p = cfg.channels.len();
+    let n = past.unwrap_or_else(|| default_past(cfg)).max(2);
+    let lags = LatentTables::new(cfg, 0.0, n + 1);
+    let blocks = Blocks::build(cfg, &lags, n)?;
+    let scale: Vec<f64> = (0..p)
+        .map(|a| 1.0 / blocks.gamma[a * p + a].sqrt())
+        .collect();
+    let mut gamma = vec![0.0; n * p * p];
+    for s in 0..n {
+        for a in 0..p {
+            for b in 0..p {
+                gamma[(s * p + a) * p + b] =
+                    blocks.gamma[(s * p + a) * p + b] * scale[a] * scale[b];
+            }
+        }
+    }
+    // Right-hand sides, standardised: rhs[t][m][j·p + b] = Cov(Y_b(K − j), Z_{t,m}) · scale_b.
+    let mut problems = Vec::with_capacity(targets.len());
+    let mut horizons: Vec<(f64, LatentTables)> = Vec::new();
+    for t in targets {
+        if !horizons.iter().any(|(h, _)| *h == t.horizon_s) {
+            horizons.push((t.horizon_s, LatentTables::new(cfg, t.horizon_s, n + 1)));
+        }
+        let at_horizon = horizons
+            .iter()
+            .find(|(h, _)| *h == t.horizon_s)
+            .map(|(_, tables)| tables)
+            .ok_or_else(|| SeaError::config("horizon", "internal: horizon table missing"))?;
+        let mut tp = TargetProblem::build(cfg, &blocks, &lags, at_horizon, *t, n)?;
+        for rhs in tp.rhs.iter_mut() {
+            for j in 0..n {
+                for b in 0..p {
+                    rhs[j * p + b] *= scale[b];
+                }
+            }
+        }
+        problems.push(tp);
+    }
+    let what = || SeaError::NotPositiveDefinite {
+        key: "channel".into(),
+        message: "the block Toeplitz matrix of the channels' pasts is singular".into(),
+    };
+    let mut whittle = Whittle::new(gamma, p, n - 1).map_err(|_| what())?;
+    let mut g = vec![0.0; p];
+    let mut w = vec![0.0; p];
+    let mut forms = vec![[0.0; 3]; targets.len()];
+    let mut half = vec![0.0; targets.len()];
+    for k in 0..n {
+        if k > 0 {
+            whittle.advance().map_err(|_| what())?;
+        }
+        let psi = whittle.backward();
+        let l = whittle.backward_innovation_factor();
+        for (ti, tp) in problems.iter().enumerate() {
+            let kinds = if tp.smooth { 3 } else { 1 };
+            for (form, c) in forms[ti].iter_mut().zip(&tp.rhs).take(kinds) {
+                g.copy_from_slice(&c[k * p..(k + 1) * p]);
+                for j in 1..=k {
+                    let blk = &psi[(j - 1) * p * p..j * p * p];
+                    let cj = &c[(k - j) * p..(k - j + 1) * p];
+                    for (r, gr) in g.iter_mut().enumerate() {
+                        let row = &blk[r * p..(r + 1) * p];
+                        *gr -= row.iter().zip(cj).map(|(a, b)| a * b).sum::<f64>();
+                    }
+                }
+                // gᵀ Ṽ⁻¹ g = |L⁻¹ g|², Ṽ = L Lᵀ
+                for r in 0..p {
+                    let mut v = g[r];
+                    for c2 in 0..r {
+                        v -= l[r * p + c2] * w[c2];
+                    }
+                    w[r] = v / l[r * p + r];
+                }
+                *form += w.iter().map(|x| x * x).sum::<f64>();
+            }
+            if k + 1 == n / 2 {
+                half[ti] = forms[ti][0];
+            }
+        }
+    }
+    Ok(problems
+        .iter()
+        .zip(forms.iter().zip(&half))
+        .map(|(tp, (f, h))| {
+            let rms = |m: usize, q: f64| (tp.variance[m] - q).max(0.0).sqrt();
+            let deriv = |m: usize| if tp.smooth { rms(m, f[m]) } else { f64::NAN };
+            WienerLimit {
+                horizon_s: tp.horizon_s,
+                angle_rms: rms(0, f[0]),
+                rate_rms: deriv(1),
+                accel_rms: deriv(2),
+                past_samples: n,
+                angle_rms_half_past: rms(0, *h),
+                correction: 0.0,
+            }
+        })
+        .collect())
+}
+
+/// The univariate limits' past for the longest order of any channel: the joint limit and
+/// the univariate one it is compared with should see the same number of samples.
+pub fn default_past(cfg: &SeaConfig) -> usize {
+    let order = cfg
+        .channels
+        .iter()
+        .flat_map(|c| {
+            let own = c.lag.unwrap_or_else(|| {
+                c.correlation
+                    .negligible_lag(cfg.dt, cfg.lag_tolerance, cfg.max_lag)
+            });
+            let drift = c.heading.as_ref().map(|h| {
+                h.drift
+                    .negligible_lag(cfg.dt, cfg.lag_tolerance, cfg.max_lag)
+            });
+            std::iter::once(own).chain(drift)
+        })
+        .max()
+        .unwrap_or(1);
+    (2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING)
+}
+
+/// Every latent in the channel's row has derivatives.
+fn smooth_row(cfg: &SeaConfig, c: usize) -> bool {
+    cfg.mixing[c]
+        .iter()
+        .zip(&cfg.channels)
+        .all(|(&m, ch)| m == 0.0 || ch.correlation.is_smooth())
+}
+
+/// Each latent's R_l⁽ᵏ⁾(offset + sΔt), s = 0..len, tabulated once (a JONSWAP latent's
+/// table is a quadrature per lag).
+struct LatentTables {
+    tables: Vec<Option<Vec<[f64; DERIVATIVES]>>>,
+}
+
+impl LatentTables {
+    fn new(cfg: &SeaConfig, offset: f64, len: usize) -> Self {
+        let used = |l: usize| cfg.mixing.iter().any(|row| row[l] != 0.0);
+        let tables = (0..cfg.channels.len())
+            .map(|l| used(l).then(|| cfg.channels[l].correlation.lag_table(offset, cfg.dt, len)))
+            .collect();
+        LatentTables { tables }
+    }
+
+    /// S_ab⁽ᵏ⁾(offset + sΔt) = Σ_l M_al M_bl R_l⁽ᵏ⁾(offset + sΔt).
+    fn sum(&self, cfg: &SeaConfig, a: usize, b: usize) -> Vec<[f64; DERIVATIVES]> {
+        let len = self
+            .tables
+            .iter()
+            .flatten()
+            .map(Vec::len)
+            .next()
+            .unwrap_or(0);
+        let mut acc = vec![[0.0; DERIVATIVES]; len];
+        for (l, table) in self.tables.iter().enumerate() {
+            let w = cfg.mixing[a][l] * cfg.mixing[b][l];
+            let Some(table) = table else { continue };
+            if w == 0.0 {
+                continue;
+            }
+            for (x, r) in acc.iter_mut().zip(table) {
+                for k in 0..DERIVATIVES {
+                    x[k] += w * r[k];
+                }
+            }
+        }
+        acc
+    }
+}
+
+fn is_heading(cfg: &SeaConfig, a: usize) -> bool {
+    cfg.channels[a].heading.is_some()
+}
+
+/// Γ(0..n) of the past vector (p × p blocks, row-major), and each heading's own problem.
+struct Blocks {
+    gamma: Vec<f64>,
+    p: usize,
+}
+
+impl Blocks {
+    fn build(cfg: &SeaConfig, lags: &LatentTables, n: usize) -> Result<Self, SeaError> {
+        let p = cfg.channels.len();
+        let mut gamma = vec![0.0; n * p * p];
+        for a in 0..p {
+            for b in 0..p {
+                let (ha, hb) = (is_heading(cfg, a), is_heading(cfg, b));
+                let own: Vec<f64> = if a == b && ha {
+                    IncrementProblem::build(cfg, a, 0.0, Some(n), usize::MAX)?.gamma
+                } else {
+                    let s = lags.sum(cfg, a, b);
+                    let at = |i: i64| s[i.unsigned_abs() as usize][0];
+                    (0..n as i64)
+                        .map(|k| match (ha, hb) {
+                            (false, false) => at(k),
+                            (true, false) => at(k) - at(k - 1),
+                            (false, true) => at(k) - at(k + 1),
+                            (true, true) => 2.0 * at(k) - at(k + 1) - at(k - 1),
+                        })
+                        .collect()
+                };
+                for (k, v) in own.into_iter().enumerate() {
+                    gamma[(k * p + a) * p + b] = v;
+                }
+            }
+            if !is_heading(cfg, a) {
+                let spec = &cfg.channels[a];
+                gamma[a * p + a] +=
+                    spec.noise_sd * spec.noise_sd + spec.quantum * spec.quantum / 12.0;
+            }
+        }
+        if (0..p).any(|a| {
+            gamma[a * p + a].partial_cmp(&PIVOT_FLOOR) != Some(std::cmp::Ordering::Greater)
+        }) {
+            return Err(SeaError::config("channel", "a channel has no variance"));
+        }
+        Ok(Blocks { gamma, p })
+    }
+}
+
+/// One target's right-hand sides c(j) (angle, rate, acceleration; j-major, then
+/// channel) and variances.
+struct TargetProblem {
+    horizon_s: f64,
+    rhs: [Vec<f64>; 3],
+    variance: [f64; 3],
+    smooth: bool,
+}
+
+impl TargetProblem {
+    fn build(
+        cfg: &SeaConfig,
+        blocks: &Blocks,
+        lags: &LatentTables,
+        at_horizon: &LatentTables,
+        t: JointTarget,
+        n: usize,
+    ) -> Result<Self, SeaError> {
+        let p = blocks.p;
+        let c = t.channel;
+        let h = t.horizon_s;
+        let smooth = smooth_row(cfg, c);
+        let hc = is_heading(cfg, c);
+        let own = if hc {
+            Some(IncrementProblem::build(cfg, c, h, Some(n), usize::MAX)?)
+        } else {
+            None
+        };
+        let mut rhs = [vec![0.0; n * p], vec![0.0; n * p], vec![0.0; n * p]];
+        for b in 0..p {
+            let hb = is_heading(cfg, b);
+            if b == c {
+                if let Some(own) = &own {
+                    for (m, r) in rhs.iter_mut().enumerate() {
+                        for j in 0..n {
+                            r[j * p + b] = own.rhs[m][j];
+                        }
+                    }
+                    continue;
+                }
+            }
+            if cfg.mixing[c]
+                .iter()
+                .zip(&cfg.mixing[b])
+                .all(|(x, y)| x * y == 0.0)
+            {
+                continue;
+            }
+            let hor = at_horizon.sum(cfg, c, b);
+            let lag = lags.sum(cfg, c, b);
+            for (m, r) in rhs.iter_mut().enumerate() {
+                for j in 0..n {
+                    let v = match (hc, hb, m) {
+                        (false, false, _) => hor[j][m],
+                        (false, true, _) => hor[j][m] - hor[j + 1][m],
+                        (true, false, 0) => hor[j][0] - lag[j][0],
+                        (true, false, _) => hor[j][m],
+                        (true, true, 0) => hor[j][0] - hor[j + 1][0] - lag[j][0] + lag[j + 1][0],
+                        (true, true, _) => hor[j][m] - hor[j + 1][m],
+                    };
+                    r[j * p + b] = v;
+                }
+            }
+        }
+        let variance = match &own {
+            Some(own) => own.targets,
+            None => {
+                let s = lags.sum(cfg, c, c);
+                [s[0][0], -s[0][2], s[0][4]]
+            }
+        };
+        Ok(TargetProblem {
+            horizon_s: h,
+            rhs,
+            variance,
+            smooth,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;
