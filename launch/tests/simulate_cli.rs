@@ -281,3 +281,43 @@ fn joint_limits_sit_beside_each_channels_own() {
         .unwrap();
     assert_eq!(st.status.code(), Some(2));
 }
+
+#[test]
+fn joint_limits_of_a_cross_group_are_refused_before_any_output() {
+    let d = dir("joint-cross");
+    std::fs::write(
+        d.join("R.csv"),
+        "lag,row,column,r\n0,a,a,1\n0,b,b,1\n0,a,b,0.3\n0,b,a,0.3\n1,a,a,0.5\n1,a,b,0.2\n1,b,a,0.1\n1,b,b,0.4\n",
+    )
+    .unwrap();
+    let sea = d.join("sea.toml");
+    std::fs::write(
+        &sea,
+        "dt = 0.05\n[[channel]]\nname = \"a\"\n[[channel]]\nname = \"b\"\n[[cross]]\nkind = \"table\"\nchannels = [\"a\", \"b\"]\npath = \"R.csv\"\n",
+    )
+    .unwrap();
+    let out = d.join("out.csv");
+    let limits = d.join("limits.json");
+    let st = bin()
+        .args([
+            "simulate",
+            "--sea",
+            sea.to_str().unwrap(),
+            "--duration",
+            "1",
+        ])
+        .args(["--output", out.to_str().unwrap()])
+        .args([
+            "--limits",
+            limits.to_str().unwrap(),
+            "--horizon",
+            "0.5",
+            "--joint",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&st.stderr);
+    assert!(e.contains("[[cross]]"), "{e}");
+    assert!(!out.exists() && !limits.exists());
+}

@@ -334,7 +334,8 @@ fn levinson_quadratic_forms(
     y[0] = -rho[1];
     let mut alpha = -rho[1];
     let mut beta = 1.0;
-    let mut half_angle = 0.0;
+    // n = 2, 3: the newest half is the newest sample alone (the loop starts at k = 1)
+    let mut half_angle = if n / 2 == 1 { rhs[0][0] * x[0][0] } else { 0.0 };
     for k in 1..n {
         beta *= 1.0 - alpha * alpha;
         if beta.partial_cmp(&PIVOT_FLOOR) != Some(std::cmp::Ordering::Greater) {

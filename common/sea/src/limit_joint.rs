@@ -33,7 +33,7 @@
 use crate::config::SeaConfig;
 use crate::correlation::DERIVATIVES;
 use crate::error::SeaError;
-use crate::levinson::{Whittle, PIVOT_FLOOR};
+use crate::levinson::Whittle;
 use crate::limit::{check_channel, check_horizon, check_whole_samples, WienerLimit, MIN_PAST};
 use crate::limit_increments::IncrementProblem;
 
@@ -65,8 +65,12 @@ pub fn joint_prediction_limits(
         let smooth = smooth_row(cfg, t.channel);
         check_whole_samples(t.horizon_s, t.horizon_s / cfg.dt, smooth)?;
     }
+    if targets.is_empty() {
+        return Ok(Vec::new());
+    }
     let p = cfg.channels.len();
-    let n = past.unwrap_or_else(|| default_past(cfg)).max(2);
+    // as the own limits: at least one past sample
+    let n = past.unwrap_or_else(|| default_past(cfg)).max(1);
     let lags = LatentTables::new(cfg, 0.0, n + 1);
     let blocks = Blocks::build(cfg, &lags, n)?;
     let scale: Vec<f64> = (0..p)
@@ -103,18 +107,61 @@ pub fn joint_prediction_limits(
         }
         problems.push(tp);
     }
-    let what = || SeaError::NotPositiveDefinite {
-        key: "channel".into(),
-        message: "the block Toeplitz matrix of the channels' pasts is singular".into(),
+    // The smallest diagonal correction ε (relative: Γ is standardised) that keeps the
+    // recursion positive definite, as the own limits do (noise-free smooth channels).
+    let mut eps = 0.0;
+    let (forms, half) = loop {
+        let mut g = gamma.clone();
+        for a in 0..p {
+            g[a * p + a] += eps;
+        }
+        match innovation_forms(g, p, n, &problems) {
+            Some(found) => break found,
+            None if eps < 1e-4 => eps = if eps == 0.0 { 1e-14 } else { eps * 10.0 },
+            None => {
+                return Err(SeaError::NotPositiveDefinite {
+                    key: "channel".into(),
+                    message: "the block Toeplitz matrix of the channels' pasts stays singular"
+                        .into(),
+                })
+            }
+        }
     };
-    let mut whittle = Whittle::new(gamma, p, n - 1).map_err(|_| what())?;
+    Ok(problems
+        .iter()
+        .zip(forms.iter().zip(&half))
+        .map(|(tp, (f, h))| {
+            let rms = |m: usize, q: f64| (tp.variance[m] - q).max(0.0).sqrt();
+            let deriv = |m: usize| if tp.smooth { rms(m, f[m]) } else { f64::NAN };
+            WienerLimit {
+                horizon_s: tp.horizon_s,
+                angle_rms: rms(0, f[0]),
+                rate_rms: deriv(1),
+                accel_rms: deriv(2),
+                past_samples: n,
+                angle_rms_half_past: rms(0, *h),
+                correction: eps,
+            }
+        })
+        .collect())
+}
+
+/// Σ_k g_kᵀ Ṽ_k⁻¹ g_k per target (angle, rate, acceleration) over the whole past, and the
+/// angle's over its newest half; `None` if the recursion loses positive definiteness.
+fn innovation_forms(
+    gamma: Vec<f64>,
+    p: usize,
+    n: usize,
+    problems: &[TargetProblem],
+) -> Option<(Vec<[f64; 3]>, Vec<f64>)> {
+    let mut whittle = Whittle::new(gamma, p, n - 1).ok()?;
     let mut g = vec![0.0; p];
     let mut w = vec![0.0; p];
-    let mut forms = vec![[0.0; 3]; targets.len()];
-    let mut half = vec![0.0; targets.len()];
+    let mut forms = vec![[0.0; 3]; problems.len()];
+    let mut half = vec![0.0; problems.len()];
     for k in 0..n {
         if k > 0 {
-            whittle.advance().map_err(|_| what())?;
+            whittle.advance().ok()?;
         }
         let psi = whittle.backward();
         let l = whittle.backward_innovation_factor();
@@ -145,23 +192,7 @@ pub fn joint_prediction_limits(
             }
         }
     }
-    Ok(problems
-        .iter()
-        .zip(forms.iter().zip(&half))
-        .map(|(tp, (f, h))| {
-            let rms = |m: usize, q: f64| (tp.variance[m] - q).max(0.0).sqrt();
-            let deriv = |m: usize| if tp.smooth { rms(m, f[m]) } else { f64::NAN };
-            WienerLimit {
-                horizon_s: tp.horizon_s,
-                angle_rms: rms(0, f[0]),
-                rate_rms: deriv(1),
-                accel_rms: deriv(2),
-                past_samples: n,
-                angle_rms_half_past: rms(0, *h),
-                correction: 0.0,
-            }
-        })
-        .collect())
+    Some((forms, half))
 }
 
 /// The univariate limits' past for the longest order of any channel: the joint limit and
@@ -276,10 +307,12 @@ impl Blocks {
                     spec.noise_sd * spec.noise_sd + spec.quantum * spec.quantum / 12.0;
             }
         }
-        if (0..p).any(|a| {
-            gamma[a * p + a].partial_cmp(&PIVOT_FLOOR) != Some(std::cmp::Ordering::Greater)
-        }) {
-            return Err(SeaError::config("channel", "a channel has no variance"));
+        if let Some(a) = (0..p).find(|&a| !(gamma[a * p + a] > 0.0 && gamma[a * p + a].is_finite()))
+        {
+            return Err(SeaError::config(
+                format!("channel[{a}]"),
+                "no variance: the joint limit needs every channel's samples to vary",
+            ));
         }
         Ok(Blocks { gamma, p })
     }

@@ -91,3 +91,21 @@ fn matches_the_numpy_oracle() {
     }
     assert!(rows >= 3);
 }
+
+#[test]
+fn the_half_past_figure_of_a_two_sample_past_is_the_newest_samples() {
+    // n = 2 and 3: the newest half is the newest sample alone, whose limit is that of a
+    // one-sample past (the Levinson loop starts after it).
+    let cfg = swellcast_sea::SeaConfig::preset("moderate").unwrap();
+    let one = swellcast_sea::prediction_limit_with_past(&cfg, 1, 0.5, Some(1)).unwrap();
+    for n in [2, 3] {
+        let l = swellcast_sea::prediction_limit_with_past(&cfg, 1, 0.5, Some(n)).unwrap();
+        assert!(
+            (l.angle_rms_half_past - one.angle_rms).abs() <= 1e-12 * one.angle_rms,
+            "n = {n}: half past {} vs one sample {}",
+            l.angle_rms_half_past,
+            one.angle_rms
+        );
+        assert!(l.angle_rms < one.angle_rms);
+    }
+}

@@ -109,6 +109,11 @@ pub fn run(args: Args) -> CliResult {
     let io = |what: &str, p: &PathBuf, e: std::io::Error| {
         CliError::runtime(format!("{what} {}: {e}", p.display()))
     };
+    // The limits first: a sea they cannot be computed for fails before any output.
+    let limits_doc = match &args.limits {
+        Some(_) => Some(limits_document(&cfg, &args, &names)?),
+        None => None,
+    };
     let mut series = SeriesWriter::create(&args.output, &names)
         .map_err(|e| io("cannot create", &args.output, e))?;
     let mut truth = match &args.truth {
@@ -129,35 +134,7 @@ pub fn run(args: Args) -> CliResult {
             }
         }
     }
-    if let Some(p) = &args.limits {
-        let targets: Vec<JointTarget> = (0..n)
-            .flat_map(|channel| {
-                args.horizon
-                    .iter()
-                    .map(move |&horizon_s| JointTarget { channel, horizon_s })
-            })
-            .collect();
-        let joint = if args.joint {
-            Some(joint_prediction_limits(&cfg, &targets, None).map_err(sea_error)?)
-        } else {
-            None
-        };
-        let mut limits = Vec::new();
-        for (k, t) in targets.iter().enumerate() {
-            let (i, h) = (t.channel, t.horizon_s);
-            let l = prediction_limit(&cfg, i, h).map_err(sea_error)?;
-            let mut entry = serde_json::json!({ "channel": names[i], "limit": l });
-            if let Some(joint) = &joint {
-                let own = if cfg.channels[i].heading.is_some() {
-                    heading_prediction_limit(&cfg, i, h).map_err(sea_error)?
-                } else {
-                    l
-                };
-                entry["own"] = serde_json::json!(own);
-                entry["joint"] = serde_json::json!(joint[k]);
-            }
-            limits.push(entry);
-        }
+    if let (Some(p), Some(limits)) = (&args.limits, limits_doc) {
         let doc = serde_json::json!({
             "sea": report.sea, "dt": cfg.dt, "seed": args.seed, "samples": samples as u64,
             "build": report, "limits": limits,
@@ -175,4 +152,42 @@ pub fn run(args: Args) -> CliResult {
         w.finish().map_err(|e| io("cannot finish", p, e))?;
     }
     Ok(())
+}
+
+/// Every channel's limit at every horizon; with `--joint` also its own limit as
+/// `swellcast skill` scores it and its joint limit.
+fn limits_document(
+    cfg: &SeaConfig,
+    args: &Args,
+    names: &[&str],
+) -> Result<Vec<serde_json::Value>, CliError> {
+    let targets: Vec<JointTarget> = (0..names.len())
+        .flat_map(|channel| {
+            args.horizon
+                .iter()
+                .map(move |&horizon_s| JointTarget { channel, horizon_s })
+        })
+        .collect();
+    let joint = if args.joint {
+        Some(joint_prediction_limits(cfg, &targets, None).map_err(sea_error)?)
+    } else {
+        None
+    };
+    let mut limits = Vec::new();
+    for (k, t) in targets.iter().enumerate() {
+        let (i, h) = (t.channel, t.horizon_s);
+        let l = prediction_limit(cfg, i, h).map_err(sea_error)?;
+        let mut entry = serde_json::json!({ "channel": names[i], "limit": l });
+        if let Some(joint) = &joint {
+            let own = if cfg.channels[i].heading.is_some() {
+                heading_prediction_limit(cfg, i, h).map_err(sea_error)?
+            } else {
+                l
+            };
+            entry["own"] = serde_json::json!(own);
+            entry["joint"] = serde_json::json!(joint[k]);
+        }
+        limits.push(entry);
+    }
+    Ok(limits)
 }

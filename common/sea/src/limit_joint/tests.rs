@@ -1,5 +1,6 @@
 use super::*;
 use crate::config::SeaConfig;
+use crate::correlation::DERIVATIVES;
 use crate::limit::prediction_limit_with_past;
 use crate::limit_increments::heading_prediction_limit_with_past;
 use crate::matrix;
@@ -135,13 +136,11 @@ fn two_sensors_of_one_latent_halve_its_noise() {
     let mut one = two_sensors(false, sd / 2f64.sqrt());
     one.mixing = vec![vec![1.0, 0.0], vec![0.0, 1.0]];
     let half = prediction_limit_with_past(&one, 0, 1.0, Some(n)).unwrap();
-    let own = prediction_limit_with_past(&one, 0, 1.0, Some(n)).unwrap();
     assert!(
         (joint.angle_rms - half.angle_rms).abs() <= 1e-6 * half.angle_rms,
-        "joint {} vs half-noise limit {} (own {})",
+        "joint {} vs half-noise limit {}",
         joint.angle_rms,
-        half.angle_rms,
-        own.angle_rms
+        half.angle_rms
     );
     assert!((joint.rate_rms - half.rate_rms).abs() <= 1e-6 * half.rate_rms);
 }
@@ -183,9 +182,11 @@ fn the_joint_limit_is_never_above_the_channels_own() {
         } else {
             prediction_limit_with_past(&cfg, c, 1.0, Some(n)).unwrap()
         };
+        // and not absurdly below it: the neighbours hold at most a share of each channel
+        // (the yaw's and the deformations' 0.86-0.98 at the full past)
         assert!(
-            j.angle_rms <= own.angle_rms * (1.0 + 1e-9),
-            "{}: joint {} above own {}",
+            j.angle_rms <= own.angle_rms * (1.0 + 1e-9) && j.angle_rms >= 0.8 * own.angle_rms,
+            "{}: joint {} against own {}",
             cfg.channels[c].name,
             j.angle_rms,
             own.angle_rms
@@ -203,4 +204,190 @@ fn cross_groups_are_refused_with_a_clear_error() {
     });
     let err = joint_prediction_limits(&cfg, &[target(0, 1.0)], Some(10)).unwrap_err();
     assert!(err.to_string().contains("[[cross]]"), "{err}");
+}
+
+/// Two headings and two level channels, every pair mixed.
+const FOUR: &str = r#"
+dt = 0.05
+mixing = [[1.0, 0.3, 0.0, 0.0], [0.2, 1.0, 0.4, 0.0], [0.5, 0.0, 1.0, 0.1], [0.0, 0.0, 0.3, 1.0]]
+[[channel]]
+name = "h1"
+correlation = { kind = "gauss-cos", sigma = 0.6, alpha = 0.02, period = 8.0 }
+noise_sd = 0.02
+[channel.heading]
+course = 45.0
+drift = { kind = "gauss-cos", sigma = 1e-6, alpha = 0.002 }
+[[channel]]
+name = "lv"
+correlation = { kind = "gauss-cos", sigma = 0.5, alpha = 0.05, period = 6.0 }
+noise_sd = 0.01
+[[channel]]
+name = "h2"
+correlation = { kind = "gauss-cos", sigma = 0.3, alpha = 0.04, period = 7.0 }
+noise_sd = 0.015
+[channel.heading]
+course = 100.0
+drift = { kind = "gauss-cos", sigma = 1e-6, alpha = 0.002 }
+[[channel]]
+name = "lv2"
+correlation = { kind = "gauss-cos", sigma = 0.2, alpha = 0.03 }
+noise_sd = 0.01
+"#;
+
+/// An oracle that shares nothing with the code under test but the latents' lag tables:
+/// the dense covariance of the raw samples y_a(K − i), i = 0..n (the turn rates, 10⁻⁶
+/// deg/s, neglected), a matrix A that forms each heading's increments, T = A C Aᵀ, and
+/// the targets' covariances with the raw samples mapped by A. Var Z − cᵀT⁻¹c per
+/// derivative, for the past n.
+fn raw_sample_oracle(cfg: &SeaConfig, c: usize, h: f64, n: usize) -> [f64; 3] {
+    let p = cfg.channels.len();
+    let dt = cfg.dt;
+    let table = |offset: f64| -> Vec<Vec<[f64; DERIVATIVES]>> {
+        cfg.channels
+            .iter()
+            .map(|ch| ch.correlation.lag_table(offset, dt, n + 3))
+            .collect()
+    };
+    let (lat0, lath) = (table(0.0), table(h));
+    let s = |a: usize, b: usize, k: i64, m: usize| -> f64 {
+        (0..p)
+            .map(|l| cfg.mixing[a][l] * cfg.mixing[b][l] * lat0[l][k.unsigned_abs() as usize][m])
+            .sum()
+    };
+    let sh = |a: usize, b: usize, i: usize, m: usize| -> f64 {
+        (0..p)
+            .map(|l| cfg.mixing[a][l] * cfg.mixing[b][l] * lath[l][i][m])
+            .sum()
+    };
+    let noise = |a: usize| {
+        let ch = &cfg.channels[a];
+        ch.noise_sd * ch.noise_sd + ch.quantum * ch.quantum / 12.0
+    };
+    let head = |a: usize| cfg.channels[a].heading.is_some();
+    let dr = (n + 1) * p;
+    let mut raw = vec![0.0; dr * dr];
+    for i in 0..=n {
+        for a in 0..p {
+            for j in 0..=n {
+                for b in 0..p {
+                    let mut v = s(a, b, j as i64 - i as i64, 0);
+                    if i == j && a == b {
+                        v += noise(a);
+                    }
+                    raw[(i * p + a) * dr + j * p + b] = v;
+                }
+            }
+        }
+    }
+    let dy = n * p;
+    let mut am = vec![0.0; dy * dr];
+    for j in 0..n {
+        for a in 0..p {
+            am[(j * p + a) * dr + j * p + a] = 1.0;
+            if head(a) {
+                am[(j * p + a) * dr + (j + 1) * p + a] = -1.0;
+            }
+        }
+    }
+    let mut ac = vec![0.0; dy * dr];
+    for r in 0..dy {
+        for k in 0..dr {
+            let x = am[r * dr + k];
+            if x != 0.0 {
+                for col in 0..dr {
+                    ac[r * dr + col] += x * raw[k * dr + col];
+                }
+            }
+        }
+    }
+    let mut t = vec![0.0; dy * dy];
+    for r in 0..dy {
+        for col in 0..dy {
+            t[r * dy + col] = (0..dr).map(|k| ac[r * dr + k] * am[col * dr + k]).sum();
+        }
+    }
+    let mut l = vec![0.0; dy * dy];
+    matrix::cholesky(&t, dy, 1e-300, &mut l).expect("T is positive definite");
+    let var = [
+        if head(c) {
+            2.0 * s(c, c, 0, 0) - 2.0 * sh(c, c, 0, 0) + noise(c)
+        } else {
+            s(c, c, 0, 0)
+        },
+        -s(c, c, 0, 2),
+        s(c, c, 0, 4),
+    ];
+    [0, 1, 2].map(|m| {
+        let mut cr = vec![0.0; dr];
+        for i in 0..=n {
+            for b in 0..p {
+                let mut v = sh(c, b, i, m);
+                // a heading's angle target is z(t+h) − y_K
+                if head(c) && m == 0 {
+                    v -= s(c, b, i as i64, 0);
+                    if b == c && i == 0 {
+                        v -= noise(c);
+                    }
+                }
+                cr[i * p + b] = v;
+            }
+        }
+        let cy: Vec<f64> = (0..dy)
+            .map(|r| (0..dr).map(|k| am[r * dr + k] * cr[k]).sum())
+            .collect();
+        let mut w = vec![0.0; dy];
+        for r in 0..dy {
+            let mut v = cy[r];
+            for k in 0..r {
+                v -= l[r * dy + k] * w[k];
+            }
+            w[r] = v / l[r * dy + r];
+        }
+        var[m] - w.iter().map(|x| x * x).sum::<f64>()
+    })
+}
+
+#[test]
+fn the_joint_limit_agrees_with_a_raw_sample_oracle_on_two_headings() {
+    // Every block kind, heading–heading included, every target kind, a horizon between
+    // samples, and the newest half of the past (the oracle run on n/2).
+    let cfg = SeaConfig::from_toml_str(FOUR, std::path::Path::new(".")).unwrap();
+    let n = 40;
+    for c in 0..4 {
+        for h in [0.0, 0.37, 1.0] {
+            let j = joint_prediction_limits(&cfg, &[target(c, h)], Some(n)).unwrap()[0];
+            let full = raw_sample_oracle(&cfg, c, h, n);
+            let got = [j.angle_rms, j.rate_rms, j.accel_rms];
+            for k in 0..3 {
+                let want = full[k].max(0.0).sqrt();
+                assert!(
+                    (got[k] - want).abs() <= 1e-6 * want,
+                    "{} at {h} s, derivative {k}: {} vs oracle {want}",
+                    cfg.channels[c].name,
+                    got[k]
+                );
+            }
+            let half = raw_sample_oracle(&cfg, c, h, n / 2)[0].max(0.0).sqrt();
+            assert!(
+                (j.angle_rms_half_past - half).abs() <= 1e-6 * half,
+                "{} at {h} s, half past: {} vs oracle {half}",
+                cfg.channels[c].name,
+                j.angle_rms_half_past
+            );
+        }
+    }
+}
+
+#[test]
+fn noise_free_channels_get_the_diagonal_correction() {
+    // Smooth noise-free channels make Γ numerically singular; the own limits then add
+    // the smallest diagonal correction that works, and so does the joint one.
+    let mut cfg = rough();
+    for ch in cfg.channels.iter_mut() {
+        ch.noise_sd = 0.0;
+        ch.quantum = 0.0;
+    }
+    let j = joint_prediction_limits(&cfg, &[target(3, 0.5)], Some(60)).unwrap()[0];
+    assert!(j.correction > 0.0 && j.correction <= 1e-4, "{j:?}");
+    assert!(j.angle_rms.is_finite() && j.angle_rms >= 0.0, "{j:?}");
 }
