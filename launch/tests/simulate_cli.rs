@@ -137,6 +137,21 @@ fn bad_configuration_exits_2_naming_the_key_and_leaves_no_output() {
     assert_eq!(st.status.code(), Some(2));
 }
 
+/// A positive definite R_s table for two jointly generated channels a, b (lags 0 and 1).
+const PD_TABLE: &str = "lag,row,column,r\n0,a,a,1\n0,b,b,1\n0,a,b,0.3\n0,b,a,0.3\n1,a,a,0.5\n1,a,b,0.2\n1,b,a,0.1\n1,b,b,0.4\n";
+
+/// A SEA.toml in `d` whose channels a and b form one `[[cross]]` group with table R.csv.
+fn cross_sea(d: &std::path::Path, table: &str) -> PathBuf {
+    std::fs::write(d.join("R.csv"), table).unwrap();
+    let sea = d.join("sea.toml");
+    std::fs::write(
+        &sea,
+        "dt = 0.05\n[[channel]]\nname = \"a\"\n[[channel]]\nname = \"b\"\n[[cross]]\nkind = \"table\"\nchannels = [\"a\", \"b\"]\npath = \"R.csv\"\n",
+    )
+    .unwrap();
+    sea
+}
+
 #[test]
 fn non_positive_definite_cross_table_exits_2_naming_the_key() {
     let d = dir("npd");
@@ -145,13 +160,7 @@ fn non_positive_definite_cross_table_exits_2_naming_the_key() {
     for (r, c) in [("a", "a"), ("a", "b"), ("b", "a"), ("b", "b")] {
         table.push_str(&format!("1,{r},{c},0.9\n"));
     }
-    std::fs::write(d.join("R.csv"), table).unwrap();
-    let sea = d.join("sea.toml");
-    std::fs::write(
-        &sea,
-        "dt = 0.05\n[[channel]]\nname = \"a\"\n[[channel]]\nname = \"b\"\n[[cross]]\nkind = \"table\"\nchannels = [\"a\", \"b\"]\npath = \"R.csv\"\n",
-    )
-    .unwrap();
+    let sea = cross_sea(&d, &table);
     let out = d.join("out.csv");
     let st = bin()
         .args([
@@ -172,11 +181,7 @@ fn non_positive_definite_cross_table_exits_2_naming_the_key() {
     );
     assert!(!out.exists());
     // a positive definite table of the same shape runs, and its channels have no derivatives
-    std::fs::write(
-        d.join("R.csv"),
-        "lag,row,column,r\n0,a,a,1\n0,b,b,1\n0,a,b,0.3\n0,b,a,0.3\n1,a,a,0.5\n1,a,b,0.2\n1,b,a,0.1\n1,b,b,0.4\n",
-    )
-    .unwrap();
+    std::fs::write(d.join("R.csv"), PD_TABLE).unwrap();
     let truth = d.join("truth.csv");
     let st = bin()
         .args([
@@ -199,28 +204,27 @@ fn non_positive_definite_cross_table_exits_2_naming_the_key() {
     assert!(t.lines().nth(1).unwrap().ends_with(",NaN,NaN"), "{t}");
 }
 
-/// SMALL with the yaw's wave part holding 0.1 of the roll's latent.
-const MIXED: &str = r#"
-dt = 0.05
-mixing = [[1.0, 0.0], [0.1, 1.0]]
-[[channel]]
-name = "roll"
-correlation = { kind = "gauss-cos", sigma = 2.0, alpha = 0.05, period = 6.0 }
-noise_sd = 0.003
-[[channel]]
-name = "yaw"
-correlation = { kind = "gauss-cos", sigma = 0.2, alpha = 0.05, period = 8.0 }
-noise_sd = 0.005
-[channel.heading]
-course = 10.0
-drift = { kind = "gauss-cos", sigma = 0.05, alpha = 0.01 }
-"#;
+/// SMALL with the yaw's wave part holding 0.1 of the roll's latent, and a noisy yaw (a
+/// noise-free one would tell the roll's predictor its own share exactly).
+fn mixed() -> String {
+    SMALL
+        .replacen(
+            "dt = 0.05\n",
+            "dt = 0.05\nmixing = [[1.0, 0.0], [0.1, 1.0]]\n",
+            1,
+        )
+        .replacen(
+            "[channel.heading]",
+            "noise_sd = 0.005\n[channel.heading]",
+            1,
+        )
+}
 
 #[test]
 fn joint_limits_sit_beside_each_channels_own() {
     let d = dir("joint");
     let sea = d.join("sea.toml");
-    std::fs::write(&sea, MIXED).unwrap();
+    std::fs::write(&sea, mixed()).unwrap();
     let limits = d.join("limits.json");
     let st = bin()
         .args([
@@ -285,17 +289,7 @@ fn joint_limits_sit_beside_each_channels_own() {
 #[test]
 fn joint_limits_of_a_cross_group_are_refused_before_any_output() {
     let d = dir("joint-cross");
-    std::fs::write(
-        d.join("R.csv"),
-        "lag,row,column,r\n0,a,a,1\n0,b,b,1\n0,a,b,0.3\n0,b,a,0.3\n1,a,a,0.5\n1,a,b,0.2\n1,b,a,0.1\n1,b,b,0.4\n",
-    )
-    .unwrap();
-    let sea = d.join("sea.toml");
-    std::fs::write(
-        &sea,
-        "dt = 0.05\n[[channel]]\nname = \"a\"\n[[channel]]\nname = \"b\"\n[[cross]]\nkind = \"table\"\nchannels = [\"a\", \"b\"]\npath = \"R.csv\"\n",
-    )
-    .unwrap();
+    let sea = cross_sea(&d, PD_TABLE);
     let out = d.join("out.csv");
     let limits = d.join("limits.json");
     let st = bin()

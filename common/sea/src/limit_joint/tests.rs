@@ -38,20 +38,28 @@ fn dense_mse(cfg: &SeaConfig, t: JointTarget, n: usize) -> [f64; 3] {
             }
         }
     }
+    let l = cholesky(&m, dim);
+    [0, 1, 2].map(|k| tp.variance[k] - quadratic_form(&l, dim, &tp.rhs[k]))
+}
+
+/// The lower Cholesky factor of a dense positive definite `dim` × `dim` matrix.
+fn cholesky(m: &[f64], dim: usize) -> Vec<f64> {
     let mut l = vec![0.0; dim * dim];
-    matrix::cholesky(&m, dim, 1e-300, &mut l).expect("T is positive definite");
-    let quad = |c: &[f64]| {
-        let mut w = vec![0.0; dim];
-        for r in 0..dim {
-            let mut v = c[r];
-            for k in 0..r {
-                v -= l[r * dim + k] * w[k];
-            }
-            w[r] = v / l[r * dim + r];
+    matrix::cholesky(m, dim, 1e-300, &mut l).expect("T is positive definite");
+    l
+}
+
+/// cᵀ T⁻¹ c = |L⁻¹ c|² for T = L Lᵀ.
+fn quadratic_form(l: &[f64], dim: usize, c: &[f64]) -> f64 {
+    let mut w = vec![0.0; dim];
+    for r in 0..dim {
+        let mut v = c[r];
+        for k in 0..r {
+            v -= l[r * dim + k] * w[k];
         }
-        w.iter().map(|x| x * x).sum::<f64>()
-    };
-    [0, 1, 2].map(|k| tp.variance[k] - quad(&tp.rhs[k]))
+        w[r] = v / l[r * dim + r];
+    }
+    w.iter().map(|x| x * x).sum()
 }
 
 #[test]
@@ -306,8 +314,7 @@ fn raw_sample_oracle(cfg: &SeaConfig, c: usize, h: f64, n: usize) -> [f64; 3] {
             t[r * dy + col] = (0..dr).map(|k| ac[r * dr + k] * am[col * dr + k]).sum();
         }
     }
-    let mut l = vec![0.0; dy * dy];
-    matrix::cholesky(&t, dy, 1e-300, &mut l).expect("T is positive definite");
+    let l = cholesky(&t, dy);
     let var = [
         if head(c) {
             2.0 * s(c, c, 0, 0) - 2.0 * sh(c, c, 0, 0) + noise(c)
@@ -335,15 +342,7 @@ fn raw_sample_oracle(cfg: &SeaConfig, c: usize, h: f64, n: usize) -> [f64; 3] {
         let cy: Vec<f64> = (0..dy)
             .map(|r| (0..dr).map(|k| am[r * dr + k] * cr[k]).sum())
             .collect();
-        let mut w = vec![0.0; dy];
-        for r in 0..dy {
-            let mut v = cy[r];
-            for k in 0..r {
-                v -= l[r * dy + k] * w[k];
-            }
-            w[r] = v / l[r * dy + r];
-        }
-        var[m] - w.iter().map(|x| x * x).sum::<f64>()
+        var[m] - quadratic_form(&l, dy, &cy)
     })
 }
 
