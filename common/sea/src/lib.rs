@@ -27,6 +27,7 @@ pub mod limit_joint;
 mod matrix;
 pub mod portable;
 pub mod predictor;
+pub mod predictor_joint;
 mod table_csv;
 mod var;
 
@@ -43,3 +44,4 @@ pub use limit::{prediction_limit, prediction_limit_with_past, WienerLimit};
 pub use limit_increments::{heading_prediction_limit, heading_prediction_limit_with_past};
 pub use limit_joint::{joint_prediction_limits, JointTarget};
 pub use predictor::WienerPredictor;
+pub use predictor_joint::JointWienerPredictor;

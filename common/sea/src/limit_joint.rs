@@ -53,6 +53,33 @@ pub fn joint_prediction_limits(
     targets: &[JointTarget],
     past: Option<usize>,
 ) -> Result<Vec<WienerLimit>, SeaError> {
+    solve(cfg, targets, past, usize::MAX, None)
+}
+
+/// The joint limit of `target` from at most `cap` past samples, and the optimal weights
+/// of its angle, rate and acceleration (zero where the channel has no derivatives) on
+/// the past vector, `weights[m][s·p + b]` on Y_b(K − s): the sample y_b − μ_b of a level
+/// channel, the increment of a heading ([`crate::JointWienerPredictor`]).
+pub(crate) fn joint_limit_and_weights(
+    cfg: &SeaConfig,
+    target: JointTarget,
+    cap: usize,
+) -> Result<(WienerLimit, [Vec<f64>; 3]), SeaError> {
+    let mut weights = Vec::new();
+    let limit = solve(cfg, &[target], None, cap, Some(&mut weights))?;
+    match (limit.first(), weights.pop()) {
+        (Some(l), Some(w)) => Ok((*l, w)),
+        _ => Err(SeaError::config("channel", "no joint limit was computed")),
+    }
+}
+
+fn solve(
+    cfg: &SeaConfig,
+    targets: &[JointTarget],
+    past: Option<usize>,
+    cap: usize,
+    mut weights: Option<&mut Vec<[Vec<f64>; 3]>>,
+) -> Result<Vec<WienerLimit>, SeaError> {
     if !cfg.cross.is_empty() {
         return Err(SeaError::config(
             "cross",
@@ -70,7 +97,7 @@ pub fn joint_prediction_limits(
     }
     let p = cfg.channels.len();
     // as the own limits: at least one past sample
-    let n = past.unwrap_or_else(|| default_past(cfg)).max(1);
+    let n = past.unwrap_or_else(|| default_past(cfg)).min(cap).max(1);
     let lags = LatentTables::new(cfg, 0.0, n + 1);
     let blocks = Blocks::build(cfg, &lags, n)?;
     let scale: Vec<f64> = (0..p)
@@ -115,7 +142,7 @@ pub fn joint_prediction_limits(
         for a in 0..p {
             g[a * p + a] += eps;
         }
-        match innovation_forms(g, p, n, &problems) {
+        match innovation_forms(g, p, n, &problems, weights.as_deref_mut()) {
             Some(found) => break found,
             None if eps < 1e-4 => eps = if eps == 0.0 { 1e-14 } else { eps * 10.0 },
             None => {
@@ -127,6 +154,16 @@ pub fn joint_prediction_limits(
             }
         }
     };
+    // back from standardised coordinates: Y'_b = scale_b · Y_b
+    if let Some(ws) = weights {
+        for per in ws.iter_mut() {
+            for a in per.iter_mut() {
+                for (i, x) in a.iter_mut().enumerate() {
+                    *x *= scale[i % p];
+                }
+            }
+        }
+    }
     Ok(problems
         .iter()
         .zip(forms.iter().zip(&half))
@@ -153,12 +190,21 @@ fn innovation_forms(
     p: usize,
     n: usize,
     problems: &[TargetProblem],
+    weights: Option<&mut Vec<[Vec<f64>; 3]>>,
 ) -> Option<(Vec<[f64; 3]>, Vec<f64>)> {
     let mut whittle = Whittle::new(gamma, p, n - 1).ok()?;
     let mut g = vec![0.0; p];
     let mut w = vec![0.0; p];
+    let mut hk = vec![0.0; p];
     let mut forms = vec![[0.0; 3]; problems.len()];
     let mut half = vec![0.0; problems.len()];
+    let mut weights = weights;
+    if let Some(ws) = weights.as_deref_mut() {
+        *ws = problems
+            .iter()
+            .map(|_| [vec![0.0; n * p], vec![0.0; n * p], vec![0.0; n * p]])
+            .collect();
+    }
     for k in 0..n {
         if k > 0 {
             whittle.advance().ok()?;
@@ -167,7 +213,7 @@ fn innovation_forms(
         let l = whittle.backward_innovation_factor();
         for (ti, tp) in problems.iter().enumerate() {
             let kinds = if tp.smooth { 3 } else { 1 };
-            for (form, c) in forms[ti].iter_mut().zip(&tp.rhs).take(kinds) {
+            for (m, (form, c)) in forms[ti].iter_mut().zip(&tp.rhs).take(kinds).enumerate() {
                 g.copy_from_slice(&c[k * p..(k + 1) * p]);
                 for j in 1..=k {
                     let blk = &psi[(j - 1) * p * p..j * p * p];
@@ -186,6 +232,31 @@ fn innovation_forms(
                     w[r] = v / l[r * p + r];
                 }
                 *form += w.iter().map(|x| x * x).sum::<f64>();
+                // The predictor Σ_k h_kᵀ ε̃_k, h_k = Ṽ_k⁻¹ g_k = L⁻ᵀ w: weight h_k on
+                // Y_{K−k} and −Ψ_{kj}ᵀ h_k on Y_{K−k+j}.
+                if let Some(ws) = weights.as_deref_mut() {
+                    for r in (0..p).rev() {
+                        let mut v = w[r];
+                        for c2 in r + 1..p {
+                            v -= l[c2 * p + r] * hk[c2];
+                        }
+                        hk[r] = v / l[r * p + r];
+                    }
+                    let a = &mut ws[ti][m];
+                    for (x, h) in a[k * p..(k + 1) * p].iter_mut().zip(&hk) {
+                        *x += h;
+                    }
+                    for j in 1..=k {
+                        let blk = &psi[(j - 1) * p * p..j * p * p];
+                        let at = &mut a[(k - j) * p..(k - j + 1) * p];
+                        for (r, h) in hk.iter().enumerate() {
+                            let row = &blk[r * p..(r + 1) * p];
+                            for (x, b) in at.iter_mut().zip(row) {
+                                *x -= b * h;
+                            }
+                        }
+                    }
+                }
             }
             if k + 1 == n / 2 {
                 half[ti] = forms[ti][0];

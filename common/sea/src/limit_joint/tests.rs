@@ -17,6 +17,12 @@ fn target(channel: usize, horizon_s: f64) -> JointTarget {
 /// (Y_{K−i}, i = 0..n−1): block (i, j) is Cov(Y_{K−i}, Y_{K−j}) = Γ(j − i), and
 /// Γ(−s) = Γ(s)ᵀ. Independent of the recursion; shares only the covariances.
 fn dense_mse(cfg: &SeaConfig, t: JointTarget, n: usize) -> [f64; 3] {
+    let (l, dim, tp) = dense_system(cfg, t, n);
+    [0, 1, 2].map(|k| tp.variance[k] - quadratic_form(&l, dim, &tp.rhs[k]))
+}
+
+/// The Cholesky factor of the dense T, its dimension and the target's problem.
+fn dense_system(cfg: &SeaConfig, t: JointTarget, n: usize) -> (Vec<f64>, usize, TargetProblem) {
     let p = cfg.channels.len();
     let lags = LatentTables::new(cfg, 0.0, n + 1);
     let at_h = LatentTables::new(cfg, t.horizon_s, n + 1);
@@ -38,8 +44,46 @@ fn dense_mse(cfg: &SeaConfig, t: JointTarget, n: usize) -> [f64; 3] {
             }
         }
     }
-    let l = cholesky(&m, dim);
-    [0, 1, 2].map(|k| tp.variance[k] - quadratic_form(&l, dim, &tp.rhs[k]))
+    (cholesky(&m, dim), dim, tp)
+}
+
+/// T⁻¹ c by forward and back substitution.
+fn dense_solve(l: &[f64], dim: usize, c: &[f64]) -> Vec<f64> {
+    let mut w = vec![0.0; dim];
+    for r in 0..dim {
+        let v: f64 = c[r] - (0..r).map(|k| l[r * dim + k] * w[k]).sum::<f64>();
+        w[r] = v / l[r * dim + r];
+    }
+    let mut x = vec![0.0; dim];
+    for r in (0..dim).rev() {
+        let v: f64 = w[r] - (r + 1..dim).map(|k| l[k * dim + r] * x[k]).sum::<f64>();
+        x[r] = v / l[r * dim + r];
+    }
+    x
+}
+
+#[test]
+fn the_predictors_weights_are_the_dense_solution() {
+    // The weights the recursion accumulates (for JointWienerPredictor) against T⁻¹c, in
+    // the channels' own units (the recursion works standardised).
+    let cfg = SeaConfig::from_toml_str(FOUR, std::path::Path::new(".")).unwrap();
+    let n = 30;
+    for c in 0..4 {
+        let t = target(c, 0.5);
+        let (_, w) = joint_limit_and_weights(&cfg, t, n).unwrap();
+        let (l, dim, tp) = dense_system(&cfg, t, n);
+        for (m, (wm, rhs)) in w.iter().zip(&tp.rhs).enumerate() {
+            let want = dense_solve(&l, dim, rhs);
+            let scale = want.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for (i, (got, want)) in wm.iter().zip(&want).enumerate() {
+                assert!(
+                    (got - want).abs() <= 1e-6 * scale,
+                    "{} derivative {m}, weight {i}: {got} vs dense {want}",
+                    cfg.channels[c].name
+                );
+            }
+        }
+    }
 }
 
 /// The lower Cholesky factor of a dense positive definite `dim` × `dim` matrix.

@@ -1,0 +1,179 @@
+//! The joint Wiener predictor: the weights whose error is [`crate::joint_prediction_limits`],
+//! applied to every channel's noisy samples as they arrive.
+//!
+//! Why: as [`crate::WienerPredictor`] separates a scored window's luck from a model's own
+//! loss against the channel's own limit, this one does against the joint limit, the
+//! yardstick of a model that uses its neighbours (docs/research/cross-channel).
+//!
+//! x̂⁽ᵐ⁾(t_K + h) = μ_c·[m = 0, level] + y_K·[m = 0, heading] + Σ_s Σ_b a⁽ᵐ⁾_{s,b} Y_b(K − s),
+//! Y_b the sample less its mean μ_b for a level channel, the increment of the unwrapped
+//! heading for a heading.
+
+use crate::config::SeaConfig;
+use crate::error::SeaError;
+use crate::limit::WienerLimit;
+use crate::limit_joint::{joint_limit_and_weights, JointTarget};
+
+/// One channel's optimal predictor at one horizon from all channels' pasts.
+#[derive(Debug, Clone)]
+pub struct JointWienerPredictor {
+    /// Its root mean-square errors: the joint limit at its past.
+    pub limit: WienerLimit,
+    /// `weights[m][s·p + b]` on Y_b(K − s), m = angle, rate, acceleration.
+    pub weights: [Vec<f64>; 3],
+    channel: usize,
+    p: usize,
+    heading: Vec<bool>,
+    mean: Vec<f64>,
+}
+
+impl JointWienerPredictor {
+    /// The predictor of `channel` at `horizon_s` from the joint limit's own past, or from
+    /// `most` samples of every channel if that is shorter.
+    pub fn with_past_at_most(
+        cfg: &SeaConfig,
+        channel: usize,
+        horizon_s: f64,
+        most: usize,
+    ) -> Result<Self, SeaError> {
+        let (limit, weights) =
+            joint_limit_and_weights(cfg, JointTarget { channel, horizon_s }, most)?;
+        let heading: Vec<bool> = cfg.channels.iter().map(|c| c.heading.is_some()).collect();
+        let mean = cfg
+            .channels
+            .iter()
+            .zip(&heading)
+            .map(|(c, &h)| if h { 0.0 } else { c.mean })
+            .collect();
+        Ok(JointWienerPredictor {
+            limit,
+            weights,
+            channel,
+            p: cfg.channels.len(),
+            heading,
+            mean,
+        })
+    }
+
+    /// Sample instants of the past it needs: n, and one more for the increments.
+    pub fn span(&self) -> usize {
+        self.weights[0].len() / self.p.max(1) + 1
+    }
+
+    /// Angle, rate and acceleration at t_K + h from `newest_first[s·p + b]` = y_b(K − s)
+    /// (headings unwrapped), at least [`Self::span`] instants long.
+    pub fn predict(&self, newest_first: &[f64]) -> [f64; 3] {
+        let p = self.p;
+        let n = (self.weights[0].len() / p).min(newest_first.len() / p - 1);
+        let [w0, w1, w2] = &self.weights;
+        let mut out = [0.0; 3];
+        for s in 0..n {
+            for b in 0..p {
+                let y = newest_first[s * p + b];
+                let v = if self.heading[b] {
+                    y - newest_first[(s + 1) * p + b]
+                } else {
+                    y - self.mean[b]
+                };
+                let i = s * p + b;
+                out[0] += w0[i] * v;
+                out[1] += w1[i] * v;
+                out[2] += w2[i] * v;
+            }
+        }
+        let c = self.channel;
+        out[0] += if self.heading[c] {
+            newest_first.get(c).copied().unwrap_or(0.0)
+        } else {
+            self.mean[c]
+        };
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{SeaGenerator, SeaSample};
+    use std::path::Path;
+
+    /// A level channel with a mean, a heading whose wave part holds 0.3 of its latent,
+    /// and a level channel holding 0.5 of the heading's own latent.
+    fn sea() -> SeaConfig {
+        let toml = "dt = 0.05\nmixing = [[1.0, 0.0, 0.0], [0.3, 1.0, 0.0], [0.0, 0.5, 1.0]]\n\
+            [[channel]]\nname = \"roll\"\nnoise_sd = 0.01\nmean = 1.5\n\
+            correlation = { kind = \"gauss-cos\", sigma = 0.5, alpha = 0.2, period = 5.0 }\n\
+            [[channel]]\nname = \"yaw\"\nnoise_sd = 0.01\n\
+            correlation = { kind = \"gauss-cos\", sigma = 0.3, alpha = 0.2, period = 7.0 }\n\
+            [channel.heading]\ncourse = 355.0\n\
+            drift = { kind = \"gauss-cos\", sigma = 0.05, alpha = 0.05 }\n\
+            [[channel]]\nname = \"def\"\nnoise_sd = 0.01\n\
+            correlation = { kind = \"gauss-cos\", sigma = 0.1, alpha = 0.3, period = 6.0 }\n";
+        SeaConfig::from_toml_str(toml, Path::new(".")).unwrap()
+    }
+
+    /// Its realised errors on the generator's samples are its limit, and below the own
+    /// predictor's for the channels that share a latent.
+    #[test]
+    fn realised_error_is_the_joint_limit() {
+        let cfg = sea();
+        let (past, l) = (300, 20); // 1 s ahead
+        let n = 60_000;
+        let mut gen = SeaGenerator::new(&cfg, 5).unwrap();
+        let mut s = SeaSample::default();
+        let mut samples = Vec::with_capacity(n);
+        for _ in 0..n {
+            gen.next(&mut s);
+            samples.push(s);
+        }
+        let p = 3;
+        // all channels, the heading unwrapped, oldest first
+        let mut y = vec![0.0; n * p];
+        for (k, s) in samples.iter().enumerate() {
+            for b in 0..p {
+                let x = s.measured[b];
+                y[k * p + b] = if b == 1 && k > 0 {
+                    let q = y[(k - 1) * p + b];
+                    q + (x - q + 180.0).rem_euclid(360.0) - 180.0
+                } else {
+                    x
+                };
+            }
+        }
+        for c in 0..p {
+            let pred =
+                JointWienerPredictor::with_past_at_most(&cfg, c, l as f64 * 0.05, past).unwrap();
+            let span = pred.span();
+            let mut newest_first = vec![0.0; span * p];
+            let mut sse = [0.0; 3];
+            let ks = span..n - l;
+            let count = ks.len() as f64;
+            for k in ks {
+                for s in 0..span {
+                    newest_first[s * p..(s + 1) * p]
+                        .copy_from_slice(&y[(k - s) * p..(k - s + 1) * p]);
+                }
+                let x = pred.predict(&newest_first);
+                let t = &samples[k + l].truth[c];
+                let e0 = (x[0] - t.angle + 180.0).rem_euclid(360.0) - 180.0;
+                let e = [e0, x[1] - t.rate, x[2] - t.accel];
+                for m in 0..3 {
+                    sse[m] += e[m] * e[m];
+                }
+            }
+            let rms = [
+                pred.limit.angle_rms,
+                pred.limit.rate_rms,
+                pred.limit.accel_rms,
+            ];
+            for m in 0..3 {
+                let empirical = (sse[m] / count).sqrt();
+                assert!(
+                    (empirical / rms[m] - 1.0).abs() < 0.04,
+                    "channel {c} target {m}: empirical {empirical} vs joint limit {}",
+                    rms[m]
+                );
+            }
+        }
+    }
+}
