@@ -391,3 +391,92 @@ fn a_closed_stdout_is_not_a_panic() {
     assert_eq!(out.status.code(), Some(0), "stderr: {err}");
     assert!(!err.contains("panicked"), "stderr: {err}");
 }
+
+/// A roll and a heading whose wave part holds 0.1 of the roll's latent.
+const MIXED: &str = r#"
+dt = 0.05
+mixing = [[1.0, 0.0], [0.1, 1.0]]
+[[channel]]
+name = "roll"
+correlation = { kind = "gauss-cos", sigma = 2.0, alpha = 0.05, period = 6.0 }
+noise_sd = 0.003
+[[channel]]
+name = "yaw"
+correlation = { kind = "gauss-cos", sigma = 0.2, alpha = 0.05, period = 8.0 }
+noise_sd = 0.005
+[channel.heading]
+course = 10.0
+drift = { kind = "gauss-cos", sigma = 0.05, alpha = 0.01 }
+"#;
+
+/// `--model joint-oracle` runs the sea's joint Wiener predictor on every channel's
+/// samples: over 300 s its error is its joint limit (`swellcast simulate --joint`, within
+/// the window's luck), and on the heading it beats the channel's own oracle by the share
+/// of roll that the roll's samples reveal.
+#[test]
+fn the_joint_oracle_scores_the_joint_limit() {
+    let d = std::env::temp_dir().join(format!("swellcast-skill-joint-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let sea = d.join("mixed.toml");
+    std::fs::write(&sea, MIXED).unwrap();
+    let sea = sea.to_str().unwrap();
+    let limits = d.join("limits.json");
+    let st = Command::new(env!("CARGO_BIN_EXE_swellcast"))
+        .args([
+            "simulate",
+            "--sea",
+            sea,
+            "--duration",
+            "1",
+            "--horizon",
+            "0.5,1.0",
+            "--joint",
+        ])
+        .args(["--output", d.join("s.csv").to_str().unwrap()])
+        .args(["--limits", limits.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let lim: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&limits).unwrap()).unwrap();
+    let joint_limit = |ch: &str, h: f64| {
+        lim["limits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["channel"] == ch && e["limit"]["horizon_s"].as_f64() == Some(h))
+            .map(|e| e["joint"]["angle_rms"].as_f64().unwrap())
+            .unwrap()
+    };
+    let v = steady(sea, "3", "0.5,1.0", "roll,yaw", "oracle,joint-oracle");
+    let joint = rows(&v, "joint-oracle");
+    let own = rows(&v, "oracle");
+    assert_eq!(joint.len(), 4);
+    for (j, o) in joint.iter().zip(&own) {
+        let (ch, h) = (
+            j["channel"].as_str().unwrap(),
+            j["horizon_s"].as_f64().unwrap(),
+        );
+        let what = format!("{ch} at {h} s");
+        let q = num(j, "rmse", Some(0)) / joint_limit(ch, h);
+        assert!(
+            (0.85..=1.15).contains(&q),
+            "{what}: joint oracle over joint limit {q}"
+        );
+        let c95 = num(j, "cover95", None);
+        assert!((0.93..=0.97).contains(&c95), "{what}: cov95 {c95}");
+        let gain = num(j, "rmse", Some(0)) / num(o, "rmse", Some(0));
+        if ch == "yaw" {
+            assert!(gain < 0.9, "{what}: joint oracle over own oracle {gain}");
+        } else {
+            assert!(
+                (0.97..=1.01).contains(&gain),
+                "{what}: joint oracle over own oracle {gain}"
+            );
+        }
+    }
+}

@@ -279,3 +279,16 @@ pub fn wrap360(a: f64) -> f64 {
         w
     }
 }
+
+/// `n` samples of `cfg` from `seed`, for the crate's unit tests.
+#[cfg(test)]
+pub(crate) fn simulated(cfg: &SeaConfig, seed: u64, n: usize) -> Vec<SeaSample> {
+    let mut gen = SeaGenerator::new(cfg, seed).expect("the test sea builds");
+    let mut s = SeaSample::default();
+    (0..n)
+        .map(|_| {
+            gen.next(&mut s);
+            s
+        })
+        .collect()
+}

@@ -56,21 +56,28 @@ pub fn joint_prediction_limits(
     solve(cfg, targets, past, usize::MAX, None)
 }
 
-/// The joint limit of `target` from at most `cap` past samples, and the optimal weights
-/// of its angle, rate and acceleration (zero where the channel has no derivatives) on
-/// the past vector, `weights[m][s·p + b]` on Y_b(K − s): the sample y_b − μ_b of a level
-/// channel, the increment of a heading ([`crate::JointWienerPredictor`]).
-pub(crate) fn joint_limit_and_weights(
+/// A target's optimal weights for the angle, rate and acceleration on the past vector.
+pub(crate) type Weights = [Vec<f64>; 3];
+
+/// The joint limit of each target from at most `cap` past samples (one recursion for all
+/// of them), and the optimal weights of its angle, rate and acceleration (zero where the
+/// channel has no derivatives) on the past vector, `weights[m][s·p + b]` on Y_b(K − s):
+/// the sample y_b − μ_b of a level channel, the increment of a heading
+/// ([`crate::JointWienerPredictor`]).
+pub(crate) fn joint_limits_and_weights(
     cfg: &SeaConfig,
-    target: JointTarget,
+    targets: &[JointTarget],
     cap: usize,
-) -> Result<(WienerLimit, [Vec<f64>; 3]), SeaError> {
+) -> Result<Vec<(WienerLimit, Weights)>, SeaError> {
     let mut weights = Vec::new();
-    let limit = solve(cfg, &[target], None, cap, Some(&mut weights))?;
-    match (limit.first(), weights.pop()) {
-        (Some(l), Some(w)) => Ok((*l, w)),
-        _ => Err(SeaError::config("channel", "no joint limit was computed")),
+    let limits = solve(cfg, targets, None, cap, Some(&mut weights))?;
+    if limits.len() != weights.len() {
+        return Err(SeaError::config(
+            "channel",
+            "no joint weights were computed",
+        ));
     }
+    Ok(limits.into_iter().zip(weights).collect())
 }
 
 fn solve(
@@ -78,7 +85,7 @@ fn solve(
     targets: &[JointTarget],
     past: Option<usize>,
     cap: usize,
-    mut weights: Option<&mut Vec<[Vec<f64>; 3]>>,
+    mut weights: Option<&mut Vec<Weights>>,
 ) -> Result<Vec<WienerLimit>, SeaError> {
     if !cfg.cross.is_empty() {
         return Err(SeaError::config(
@@ -190,7 +197,7 @@ fn innovation_forms(
     p: usize,
     n: usize,
     problems: &[TargetProblem],
-    weights: Option<&mut Vec<[Vec<f64>; 3]>>,
+    weights: Option<&mut Vec<Weights>>,
 ) -> Option<(Vec<[f64; 3]>, Vec<f64>)> {
     let mut whittle = Whittle::new(gamma, p, n - 1).ok()?;
     let mut g = vec![0.0; p];

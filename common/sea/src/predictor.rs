@@ -119,7 +119,6 @@ impl WienerPredictor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{SeaGenerator, SeaSample};
     use std::path::Path;
 
     /// A level channel with a mean and noise, and a heading on a drifting turn rate.
@@ -141,13 +140,7 @@ mod tests {
         let cfg = sea();
         let (past, l) = (400, 20); // 1 s ahead
         let n = 100_000;
-        let mut gen = SeaGenerator::new(&cfg, 3).unwrap();
-        let mut s = SeaSample::default();
-        let mut samples = Vec::with_capacity(n);
-        for _ in 0..n {
-            gen.next(&mut s);
-            samples.push(s);
-        }
+        let samples = crate::generator::simulated(&cfg, 3, n);
         for c in 0..2 {
             let p = WienerPredictor::new(&cfg, c, l as f64 * 0.05, Some(past)).unwrap();
             assert_eq!(p.increments, c == 1);

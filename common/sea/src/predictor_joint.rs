@@ -12,7 +12,7 @@
 use crate::config::SeaConfig;
 use crate::error::SeaError;
 use crate::limit::WienerLimit;
-use crate::limit_joint::{joint_limit_and_weights, JointTarget};
+use crate::limit_joint::{joint_limits_and_weights, JointTarget};
 
 /// One channel's optimal predictor at one horizon from all channels' pasts.
 #[derive(Debug, Clone)]
@@ -36,23 +36,41 @@ impl JointWienerPredictor {
         horizon_s: f64,
         most: usize,
     ) -> Result<Self, SeaError> {
-        let (limit, weights) =
-            joint_limit_and_weights(cfg, JointTarget { channel, horizon_s }, most)?;
+        let mut all = Self::for_horizons(cfg, channel, &[horizon_s], most)?;
+        all.pop()
+            .ok_or_else(|| SeaError::config("horizon", "no predictor was built"))
+    }
+
+    /// [`Self::with_past_at_most`] at each of `horizons_s`, from one recursion (its cost,
+    /// O(n² p³), dominates: seconds to tens of seconds at the presets' past).
+    pub fn for_horizons(
+        cfg: &SeaConfig,
+        channel: usize,
+        horizons_s: &[f64],
+        most: usize,
+    ) -> Result<Vec<Self>, SeaError> {
+        let targets: Vec<JointTarget> = horizons_s
+            .iter()
+            .map(|&horizon_s| JointTarget { channel, horizon_s })
+            .collect();
         let heading: Vec<bool> = cfg.channels.iter().map(|c| c.heading.is_some()).collect();
-        let mean = cfg
+        let mean: Vec<f64> = cfg
             .channels
             .iter()
             .zip(&heading)
             .map(|(c, &h)| if h { 0.0 } else { c.mean })
             .collect();
-        Ok(JointWienerPredictor {
-            limit,
-            weights,
-            channel,
-            p: cfg.channels.len(),
-            heading,
-            mean,
-        })
+        Ok(joint_limits_and_weights(cfg, &targets, most)?
+            .into_iter()
+            .map(|(limit, weights)| JointWienerPredictor {
+                limit,
+                weights,
+                channel,
+                p: cfg.channels.len(),
+                heading: heading.clone(),
+                mean: mean.clone(),
+            })
+            .collect())
     }
 
     /// Sample instants of the past it needs: n, and one more for the increments.
@@ -94,7 +112,6 @@ impl JointWienerPredictor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{SeaGenerator, SeaSample};
     use std::path::Path;
 
     /// A level channel with a mean, a heading whose wave part holds 0.3 of its latent,
@@ -119,13 +136,7 @@ mod tests {
         let cfg = sea();
         let (past, l) = (300, 20); // 1 s ahead
         let n = 60_000;
-        let mut gen = SeaGenerator::new(&cfg, 5).unwrap();
-        let mut s = SeaSample::default();
-        let mut samples = Vec::with_capacity(n);
-        for _ in 0..n {
-            gen.next(&mut s);
-            samples.push(s);
-        }
+        let samples = crate::generator::simulated(&cfg, 5, n);
         let p = 3;
         // all channels, the heading unwrapped, oldest first
         let mut y = vec![0.0; n * p];
@@ -143,6 +154,22 @@ mod tests {
         for c in 0..p {
             let pred =
                 JointWienerPredictor::with_past_at_most(&cfg, c, l as f64 * 0.05, past).unwrap();
+            let h = l as f64 * 0.05;
+            let own = if c == 1 {
+                crate::limit_increments::heading_prediction_limit_with_past(&cfg, c, h, Some(past))
+            } else {
+                crate::limit::prediction_limit_with_past(&cfg, c, h, Some(past))
+            }
+            .unwrap();
+            // the heading holds the roll's latent, the deformation the heading's
+            if c > 0 {
+                assert!(
+                    pred.limit.angle_rms < 0.95 * own.angle_rms,
+                    "channel {c}: joint {} vs own {}",
+                    pred.limit.angle_rms,
+                    own.angle_rms
+                );
+            }
             let span = pred.span();
             let mut newest_first = vec![0.0; span * p];
             let mut sse = [0.0; 3];

@@ -15,7 +15,7 @@ mod score;
 
 use crate::error::{emit, CliError, CliResult};
 use change::{Source, FADE_S};
-use runner::{Runner, Scored, Setup, MODELS};
+use runner::{Runner, Scored, Setup, ALL, MODELS};
 use score::{Row, Score};
 use swellcast_csv::is_circular;
 use swellcast_model::MAX_HORIZONS;
@@ -40,11 +40,14 @@ pub struct Args {
     /// Horizons in seconds, comma-separated (at most 16).
     #[arg(long, value_name = "H[,H…]", default_value = "0.25,0.5,1.0")]
     pub horizon: String,
-    /// Model to score besides the paper baseline: `direct`, `paper`, `oracle` or `all`
-    /// (comma-separated). `oracle` is not a model: it is the sea's own Wiener predictor,
-    /// which knows the sea, from at most the samples before the scored window (after a
-    /// change, the new sea's only). Its realised error shows how far a window's luck
-    /// moves even the ideal predictor from the limit.
+    /// Model to score besides the paper baseline: `direct`, `paper`, `oracle`,
+    /// `joint-oracle` or `all` (= direct and oracle; comma-separated). `oracle` is not a
+    /// model: it is the sea's own Wiener predictor, which knows the sea, from at most the
+    /// samples before the scored window (after a change, the new sea's only). Its realised
+    /// error shows how far a window's luck moves even the ideal predictor from the limit.
+    /// `joint-oracle` is the same from every channel's samples (the joint limit's
+    /// predictor, `swellcast simulate --joint`); its set-up takes about a minute for a
+    /// preset.
     #[arg(long, value_name = "NAME", default_value = "all")]
     pub model: String,
     /// Only these channels (comma-separated names); default all.
@@ -177,7 +180,7 @@ fn parse_models(s: &str) -> Result<Vec<&'static str>, CliError> {
     let mut out = vec!["paper"];
     for part in s.split(',').map(str::trim) {
         if part.eq_ignore_ascii_case("all") {
-            out.extend(MODELS.iter().filter(|m| **m != "paper"));
+            out.extend(ALL.iter().filter(|m| !out.contains(m)).collect::<Vec<_>>());
             continue;
         }
         let m = MODELS
@@ -341,7 +344,11 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
                         p.fallback,
                     );
                 }
-                runner.step(sample.measured[c], &mut ring_buf[mi][ci][slot]);
+                runner.step(
+                    sample.measured[c],
+                    &sample.measured[..names.len()],
+                    &mut ring_buf[mi][ci][slot],
+                );
             }
         }
     }

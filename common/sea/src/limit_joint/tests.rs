@@ -70,7 +70,7 @@ fn the_predictors_weights_are_the_dense_solution() {
     let n = 30;
     for c in 0..4 {
         let t = target(c, 0.5);
-        let (_, w) = joint_limit_and_weights(&cfg, t, n).unwrap();
+        let (_, w) = joint_limits_and_weights(&cfg, &[t], n).unwrap().remove(0);
         let (l, dim, tp) = dense_system(&cfg, t, n);
         for (m, (wm, rhs)) in w.iter().zip(&tp.rhs).enumerate() {
             let want = dense_solve(&l, dim, rhs);

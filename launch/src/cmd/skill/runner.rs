@@ -3,11 +3,16 @@
 
 use swellcast_model::direct::{DirectChannel, DirectFlags, DirectSpec};
 use swellcast_model::{ChannelModel, ModelSpec, MAX_HORIZONS};
-use swellcast_sea::{SeaConfig, WienerPredictor};
+use swellcast_sea::{JointWienerPredictor, SeaConfig, WienerPredictor};
 
 /// Models the harness knows, by command-line name. `paper` is always scored; `oracle`
-/// is the sea's own Wiener predictor (it knows the sea: a reference, not a model).
-pub const MODELS: &[&str] = &["paper", "direct", "oracle"];
+/// is the sea's own Wiener predictor (it knows the sea: a reference, not a model), and
+/// `joint-oracle` its joint one, from every channel's samples.
+pub const MODELS: &[&str] = &["paper", "direct", "oracle", "joint-oracle"];
+
+/// The models `--model all` stands for: not the joint oracle, whose set-up takes tens of
+/// seconds at the presets' past.
+pub const ALL: &[&str] = &["direct", "oracle"];
 
 /// What a runner is built from besides its model's name.
 pub struct Setup<'a> {
@@ -38,10 +43,26 @@ pub struct Scored {
     pub fallback: bool,
 }
 
+impl Scored {
+    /// An oracle's prediction: its limits are ±1.96σ and ±0.674σ of its known error σ.
+    fn known_error([angle, rate, accel]: [f64; 3], sd: f64, warm: bool) -> Self {
+        Scored {
+            angle,
+            rate,
+            accel,
+            half95: 1.959_964 * sd,
+            half50: 0.674_490 * sd,
+            warm,
+            fallback: false,
+        }
+    }
+}
+
 pub enum Runner {
     Paper(Box<ChannelModel>),
     Direct(Box<DirectChannel>),
     Oracle(Box<Oracle>),
+    JointOracle(Box<JointOracle>),
 }
 
 impl Runner {
@@ -67,6 +88,7 @@ impl Runner {
             .map(|m| Runner::Direct(Box::new(m)))
             .map_err(|e| e.to_string()),
             "oracle" => Oracle::new(setup).map(|o| Runner::Oracle(Box::new(o))),
+            "joint-oracle" => JointOracle::new(setup).map(|o| Runner::JointOracle(Box::new(o))),
             other => Err(format!(
                 "unknown model `{other}` (have {})",
                 MODELS.join(", ")
@@ -74,8 +96,9 @@ impl Runner {
         }
     }
 
-    /// Steps the model with sample K and writes its predictions into `out`.
-    pub fn step(&mut self, z: f64, out: &mut [Scored; MAX_HORIZONS]) {
+    /// Steps the model with sample K (`z`, its channel's; `all`, every channel's) and
+    /// writes its predictions into `out`.
+    pub fn step(&mut self, z: f64, all: &[f64], out: &mut [Scored; MAX_HORIZONS]) {
         match self {
             Runner::Paper(m) => {
                 for (o, p) in out.iter_mut().zip(m.step(z)) {
@@ -109,6 +132,79 @@ impl Runner {
                 }
             }
             Runner::Oracle(o) => o.step(z, out),
+            Runner::JointOracle(o) => o.step(all, out),
+        }
+    }
+}
+
+/// The sea's joint Wiener predictor ([`JointWienerPredictor`]) at each horizon, on every
+/// channel's samples; its limits are ±1.96 and ±0.674 of its known error. The scored
+/// window's luck and the information of the neighbours, together, as a yardstick.
+pub struct JointOracle {
+    predictors: Vec<JointWienerPredictor>,
+    /// Which channels are headings (unwrapped before their increments).
+    heading: Vec<bool>,
+    /// The last `span` instants of all p channels, newest first at
+    /// `past[at·p..(at + span)·p]`, each written twice as in [`Oracle`].
+    past: Vec<f64>,
+    span: usize,
+    at: usize,
+    seen: usize,
+}
+
+impl JointOracle {
+    fn new(setup: &Setup) -> Result<Self, String> {
+        let horizons: Vec<f64> = setup
+            .horizons
+            .iter()
+            .map(|&h| ((h / setup.dt).round()).max(1.0) * setup.dt)
+            .collect();
+        let predictors = JointWienerPredictor::for_horizons(
+            setup.sea,
+            setup.channel,
+            &horizons,
+            setup.oracle_past,
+        )
+        .map_err(|e| format!("joint oracle: {e}"))?;
+        let span = predictors.iter().map(|p| p.span()).max().unwrap_or(1);
+        let heading: Vec<bool> = setup
+            .sea
+            .channels
+            .iter()
+            .map(|c| c.heading.is_some())
+            .collect();
+        let p = heading.len();
+        Ok(JointOracle {
+            predictors,
+            heading,
+            past: vec![0.0; 2 * span * p],
+            span,
+            at: 0,
+            seen: 0,
+        })
+    }
+
+    fn step(&mut self, all: &[f64], out: &mut [Scored; MAX_HORIZONS]) {
+        let p = self.heading.len();
+        let prev = self.at;
+        self.at = (self.at + self.span - 1) % self.span;
+        for b in 0..p {
+            let newest = (self.seen > 0).then(|| self.past[prev * p + b]);
+            let z = all.get(b).copied().unwrap_or(f64::NAN);
+            let y = match newest {
+                // a missing sample repeats the last one (the simulator has none)
+                _ if !z.is_finite() => newest.unwrap_or(0.0),
+                Some(q) if self.heading[b] => q + (z - q + 180.0).rem_euclid(360.0) - 180.0,
+                _ => z,
+            };
+            self.past[self.at * p + b] = y;
+            self.past[(self.at + self.span) * p + b] = y;
+        }
+        self.seen += 1;
+        let warm = self.seen >= self.span;
+        let window = &self.past[self.at * p..(self.at + self.span) * p];
+        for (o, pr) in out.iter_mut().zip(&self.predictors) {
+            *o = Scored::known_error(pr.predict(window), pr.limit.angle_rms, warm);
         }
     }
 }
@@ -164,17 +260,7 @@ impl Oracle {
         let warm = self.seen >= self.span;
         let window = &self.past[self.at..self.at + self.span];
         for (o, p) in out.iter_mut().zip(&self.predictors) {
-            let [angle, rate, accel] = p.predict(window);
-            let sd = p.limit.angle_rms;
-            *o = Scored {
-                angle,
-                rate,
-                accel,
-                half95: 1.959_964 * sd,
-                half50: 0.674_490 * sd,
-                warm,
-                fallback: false,
-            };
+            *o = Scored::known_error(p.predict(window), p.limit.angle_rms, warm);
         }
     }
 }
