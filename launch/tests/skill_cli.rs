@@ -392,7 +392,8 @@ fn a_closed_stdout_is_not_a_panic() {
     assert!(!err.contains("panicked"), "stderr: {err}");
 }
 
-/// A roll and a heading whose wave part holds 0.1 of the roll's latent.
+/// A roll and a heading whose wave part holds 0.1 of the roll's latent, its course near
+/// north so that it crosses 360°.
 const MIXED: &str = r#"
 dt = 0.05
 mixing = [[1.0, 0.0], [0.1, 1.0]]
@@ -405,7 +406,7 @@ name = "yaw"
 correlation = { kind = "gauss-cos", sigma = 0.2, alpha = 0.05, period = 8.0 }
 noise_sd = 0.005
 [channel.heading]
-course = 10.0
+course = 359.5
 drift = { kind = "gauss-cos", sigma = 0.05, alpha = 0.01 }
 "#;
 

@@ -41,8 +41,7 @@ impl JointWienerPredictor {
             .ok_or_else(|| SeaError::config("horizon", "no predictor was built"))
     }
 
-    /// [`Self::with_past_at_most`] at each of `horizons_s`, from one recursion (its cost,
-    /// O(n² p³), dominates: seconds to tens of seconds at the presets' past).
+    /// [`Self::with_past_at_most`] at each of `horizons_s`: see [`Self::for_targets`].
     pub fn for_horizons(
         cfg: &SeaConfig,
         channel: usize,
@@ -53,6 +52,16 @@ impl JointWienerPredictor {
             .iter()
             .map(|&horizon_s| JointTarget { channel, horizon_s })
             .collect();
+        Self::for_targets(cfg, &targets, most)
+    }
+
+    /// The predictor of each target, in order, from one block recursion: its O(n² p³)
+    /// is shared by all targets, and each target adds O(n² p²) for its weights.
+    pub fn for_targets(
+        cfg: &SeaConfig,
+        targets: &[JointTarget],
+        most: usize,
+    ) -> Result<Vec<Self>, SeaError> {
         let heading: Vec<bool> = cfg.channels.iter().map(|c| c.heading.is_some()).collect();
         let mean: Vec<f64> = cfg
             .channels
@@ -60,12 +69,13 @@ impl JointWienerPredictor {
             .zip(&heading)
             .map(|(c, &h)| if h { 0.0 } else { c.mean })
             .collect();
-        Ok(joint_limits_and_weights(cfg, &targets, most)?
+        Ok(joint_limits_and_weights(cfg, targets, most)?
             .into_iter()
-            .map(|(limit, weights)| JointWienerPredictor {
+            .zip(targets)
+            .map(|((limit, weights), t)| JointWienerPredictor {
                 limit,
                 weights,
-                channel,
+                channel: t.channel,
                 p: cfg.channels.len(),
                 heading: heading.clone(),
                 mean: mean.clone(),
@@ -82,8 +92,13 @@ impl JointWienerPredictor {
     /// (headings unwrapped), at least [`Self::span`] instants long.
     pub fn predict(&self, newest_first: &[f64]) -> [f64; 3] {
         let p = self.p;
-        let n = (self.weights[0].len() / p).min(newest_first.len() / p - 1);
+        debug_assert!(
+            newest_first.len() >= self.span() * p,
+            "a window of span() instants"
+        );
         let [w0, w1, w2] = &self.weights;
+        let n = (w0.len().min(w1.len()).min(w2.len()) / p)
+            .min((newest_first.len() / p).saturating_sub(1));
         let mut out = [0.0; 3];
         for s in 0..n {
             for b in 0..p {

@@ -46,8 +46,8 @@ pub struct Args {
     /// samples before the scored window (after a change, the new sea's only). Its realised
     /// error shows how far a window's luck moves even the ideal predictor from the limit.
     /// `joint-oracle` is the same from every channel's samples (the joint limit's
-    /// predictor, `swellcast simulate --joint`); its set-up takes about a minute for a
-    /// preset.
+    /// predictor, `swellcast simulate --joint`); it adds ~40 s to a preset's run at its
+    /// full past, ~2 s after a change (55 s of past).
     #[arg(long, value_name = "NAME", default_value = "all")]
     pub model: String,
     /// Only these channels (comma-separated names); default all.
@@ -291,6 +291,15 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
     let since = plan.change.map_or(0.0, |(_, at)| at + FADE_S);
     let oracle_past = ((plan.first_s - since) / dt).max(1.0) as usize;
     // runners[m][c], predictions ring[m][c][slot], scores[m][c][h]
+    // The joint oracle's predictors for all channels from one block recursion.
+    let joint = if models.contains(&"joint-oracle") {
+        Some(
+            runner::joint_predictors(limit_cfg, channels, horizons, dt, oracle_past)
+                .map_err(CliError::input)?,
+        )
+    } else {
+        None
+    };
     let mut runners = Vec::new();
     for m in models {
         let mut per = Vec::new();
@@ -303,6 +312,12 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
                 sea: limit_cfg,
                 channel: c,
                 oracle_past,
+                joint: joint.as_ref().and_then(|j| {
+                    channels
+                        .iter()
+                        .position(|&x| x == c)
+                        .map(|i| j[i].as_slice())
+                }),
             };
             per.push(Runner::new(m, &setup).map_err(CliError::input)?);
         }
@@ -381,13 +396,13 @@ fn limit_of(cfg: &SeaConfig, c: usize, horizon_s: f64) -> Result<WienerLimit, Se
 
 fn table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:<8} {:<15} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5}\n",
+        "{:<12} {:<15} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5}\n",
         "model", "channel", "h_s", "rmse_ang", "rmse_rate", "rmse_acc", "lim_ang", "lim_rate", "lim_acc",
         "r_ang", "r_rate", "r_acc", "cov95", "cov50", "fb"
     );
     for r in rows {
         s += &format!(
-            "{:<8} {:<15} {:>5} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>5.2}\n",
+            "{:<12} {:<15} {:>5} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>5.2}\n",
             r.model, r.channel, r.horizon_s, r.rmse[0], r.rmse[1], r.rmse[2], r.limit[0], r.limit[1],
             r.limit[2], r.ratio[0], r.ratio[1], r.ratio[2], r.cover95, r.cover50, r.fallback
         );

@@ -3,15 +3,15 @@
 
 use swellcast_model::direct::{DirectChannel, DirectFlags, DirectSpec};
 use swellcast_model::{ChannelModel, ModelSpec, MAX_HORIZONS};
-use swellcast_sea::{JointWienerPredictor, SeaConfig, WienerPredictor};
+use swellcast_sea::{JointTarget, JointWienerPredictor, SeaConfig, WienerPredictor};
 
 /// Models the harness knows, by command-line name. `paper` is always scored; `oracle`
 /// is the sea's own Wiener predictor (it knows the sea: a reference, not a model), and
 /// `joint-oracle` its joint one, from every channel's samples.
 pub const MODELS: &[&str] = &["paper", "direct", "oracle", "joint-oracle"];
 
-/// The models `--model all` stands for: not the joint oracle, whose set-up takes tens of
-/// seconds at the presets' past.
+/// The models `--model all` stands for: not the joint oracle, which adds ~40 s to a
+/// preset's run at its full past (one block recursion over all channels).
 pub const ALL: &[&str] = &["direct", "oracle"];
 
 /// What a runner is built from besides its model's name.
@@ -27,6 +27,41 @@ pub struct Setup<'a> {
     /// Most past samples the oracle may use: those before the first scored origin (of
     /// the scored sea only, after a change). It uses the limit's own past if shorter.
     pub oracle_past: usize,
+    /// The joint oracle's predictors of this channel at each horizon, built for all
+    /// channels in one block recursion ([`joint_predictors`]); `None` if not wanted.
+    pub joint: Option<&'a [JointWienerPredictor]>,
+}
+
+/// The joint predictors of every channel in `channels` at every horizon (rounded to whole
+/// samples, as the oracles predict), from one block recursion: `[channel][horizon]`.
+pub fn joint_predictors(
+    sea: &SeaConfig,
+    channels: &[usize],
+    horizons: &[f64],
+    dt: f64,
+    most: usize,
+) -> Result<Vec<Vec<JointWienerPredictor>>, String> {
+    let targets: Vec<JointTarget> = channels
+        .iter()
+        .flat_map(|&channel| {
+            horizons.iter().map(move |&h| JointTarget {
+                channel,
+                horizon_s: whole_samples(h, dt),
+            })
+        })
+        .collect();
+    let mut all = JointWienerPredictor::for_targets(sea, &targets, most)
+        .map_err(|e| format!("joint oracle: {e}"))?
+        .into_iter();
+    Ok(channels
+        .iter()
+        .map(|_| all.by_ref().take(horizons.len()).collect())
+        .collect())
+}
+
+/// A horizon rounded to whole samples (at least one): where the oracles predict.
+fn whole_samples(h: f64, dt: f64) -> f64 {
+    ((h / dt).round()).max(1.0) * dt
 }
 
 /// One horizon's prediction reduced to what is scored.
@@ -154,18 +189,18 @@ pub struct JointOracle {
 
 impl JointOracle {
     fn new(setup: &Setup) -> Result<Self, String> {
-        let horizons: Vec<f64> = setup
-            .horizons
-            .iter()
-            .map(|&h| ((h / setup.dt).round()).max(1.0) * setup.dt)
-            .collect();
-        let predictors = JointWienerPredictor::for_horizons(
-            setup.sea,
-            setup.channel,
-            &horizons,
-            setup.oracle_past,
-        )
-        .map_err(|e| format!("joint oracle: {e}"))?;
+        let predictors = match setup.joint {
+            Some(built) => built.to_vec(),
+            None => joint_predictors(
+                setup.sea,
+                &[setup.channel],
+                setup.horizons,
+                setup.dt,
+                setup.oracle_past,
+            )?
+            .pop()
+            .unwrap_or_default(),
+        };
         let span = predictors.iter().map(|p| p.span()).max().unwrap_or(1);
         let heading: Vec<bool> = setup
             .sea
@@ -229,7 +264,7 @@ impl Oracle {
             .horizons
             .iter()
             .map(|&h| {
-                let h = ((h / setup.dt).round()).max(1.0) * setup.dt;
+                let h = whole_samples(h, setup.dt);
                 WienerPredictor::with_past_at_most(setup.sea, setup.channel, h, setup.oracle_past)
                     .map_err(|e| format!("oracle at {h} s: {e}"))
             })
@@ -289,4 +324,80 @@ fn tuned(mut spec: DirectSpec, tune: &[(String, f64)]) -> Result<DirectSpec, Str
     }
     spec.steps = spec.steps_for(max_h);
     Ok(spec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swellcast_sea::{SeaGenerator, SeaSample};
+
+    /// A level channel and a heading that crosses north (course 359.8°, drifting), the
+    /// heading holding 0.2 of the level channel's latent.
+    const WRAPPING: &str = "dt = 0.05\nmixing = [[1.0, 0.0], [0.2, 1.0]]\n\
+        [[channel]]\nname = \"roll\"\nnoise_sd = 0.01\nmean = 0.5\n\
+        correlation = { kind = \"gauss-cos\", sigma = 1.0, alpha = 0.2, period = 5.0 }\n\
+        [[channel]]\nname = \"yaw\"\nnoise_sd = 0.01\n\
+        correlation = { kind = \"gauss-cos\", sigma = 0.3, alpha = 0.2, period = 7.0 }\n\
+        [channel.heading]\ncourse = 359.8\n\
+        drift = { kind = \"gauss-cos\", sigma = 0.2, alpha = 0.05 }\n";
+
+    #[test]
+    fn the_joint_oracle_predicts_as_its_predictor_on_the_unwrapped_window() {
+        // Its ring buffer and per-channel unwrapping against a window built by hand.
+        let sea = SeaConfig::from_toml_str(WRAPPING, std::path::Path::new(".")).unwrap();
+        let horizons = [0.5, 1.0];
+        let mut oracles: Vec<JointOracle> = (0..2)
+            .map(|channel| {
+                let setup = Setup {
+                    dt: 0.05,
+                    circular: channel == 1,
+                    horizons: &horizons,
+                    tune: &[],
+                    sea: &sea,
+                    channel,
+                    oracle_past: 60,
+                    joint: None,
+                };
+                JointOracle::new(&setup).unwrap()
+            })
+            .collect();
+        let predictors: Vec<Vec<JointWienerPredictor>> =
+            joint_predictors(&sea, &[0, 1], &horizons, 0.05, 60).unwrap();
+        let span = predictors[0][0].span();
+        let mut gen = SeaGenerator::new(&sea, 7).unwrap();
+        let mut s = SeaSample::default();
+        let mut unwrapped: Vec<[f64; 2]> = Vec::new();
+        let (mut crossed, mut out) = (false, [Scored::default(); MAX_HORIZONS]);
+        for k in 0..400 {
+            gen.next(&mut s);
+            let yaw = match unwrapped.last() {
+                Some(q) => q[1] + (s.measured[1] - q[1] + 180.0).rem_euclid(360.0) - 180.0,
+                None => s.measured[1],
+            };
+            crossed |= !(0.0..360.0).contains(&yaw);
+            unwrapped.push([s.measured[0], yaw]);
+            for (c, oracle) in oracles.iter_mut().enumerate() {
+                oracle.step(&s.measured[..2], &mut out);
+                if k + 1 < span {
+                    assert!(!out[0].warm);
+                    continue;
+                }
+                assert!(out[0].warm);
+                let window: Vec<f64> = (0..span).flat_map(|i| unwrapped[k - i]).collect();
+                for (h, p) in predictors[c].iter().enumerate() {
+                    let want = p.predict(&window);
+                    let got = [out[h].angle, out[h].rate, out[h].accel];
+                    for m in 0..3 {
+                        assert!(
+                            (got[m] - want[m]).abs() <= 1e-9 * want[m].abs().max(1.0),
+                            "sample {k}, channel {c}, horizon {h}, derivative {m}: {} vs {}",
+                            got[m],
+                            want[m]
+                        );
+                    }
+                }
+            }
+        }
+        assert!(crossed, "the test heading must cross north");
+    }
 }
