@@ -59,6 +59,14 @@ pub struct ChannelSpec {
     pub heading: Option<HeadingSpec>,
 }
 
+impl ChannelSpec {
+    /// The white measurement error's variance: the noise plus the usual uniform model of
+    /// rounding, σ² + q²/12 (every limit's diagonal).
+    pub fn noise_variance(&self) -> f64 {
+        self.noise_sd * self.noise_sd + self.quantum * self.quantum / 12.0
+    }
+}
+
 /// A non-stationary heading: course + ∫ u dt + wave oscillation, wrapped to [0, 360).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeadingSpec {

@@ -280,6 +280,21 @@ pub fn wrap360(a: f64) -> f64 {
     }
 }
 
+/// A heading's series unwrapped (the shortest turn between samples), for the crate's
+/// unit tests.
+#[cfg(test)]
+pub(crate) fn unwrapped(series: impl IntoIterator<Item = f64>) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for x in series {
+        let next = match out.last() {
+            Some(&q) => q + (x - q + 180.0).rem_euclid(360.0) - 180.0,
+            None => x,
+        };
+        out.push(next);
+    }
+    out
+}
+
 /// `n` samples of `cfg` from `seed`, for the crate's unit tests.
 #[cfg(test)]
 pub(crate) fn simulated(cfg: &SeaConfig, seed: u64, n: usize) -> Vec<SeaSample> {

@@ -107,7 +107,7 @@ pub(crate) fn level_limit_and_forms(
         }
     }
     let spec = &cfg.channels[channel];
-    let noise = spec.noise_sd * spec.noise_sd + spec.quantum * spec.quantum / 12.0;
+    let noise = spec.noise_variance();
     let var0 = at_lags[0][0];
     let targets = if smooth {
         [var0, -at_lags[0][2], at_lags[0][4]]

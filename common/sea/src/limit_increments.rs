@@ -176,7 +176,7 @@ impl IncrementProblem {
         let v_hor: Vec<[f64; 3]> = (0..n + 2)
             .map(|s| variogram(&wave_hor[s], &drift_hor, s))
             .collect();
-        let noise = spec.noise_sd * spec.noise_sd + spec.quantum * spec.quantum / 12.0;
+        let noise = spec.noise_variance();
         let gamma: Vec<f64> = (0..n)
             .map(|k| {
                 let below = if k == 0 { v_lag[1][0] } else { v_lag[k - 1][0] };

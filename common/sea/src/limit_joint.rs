@@ -34,7 +34,9 @@ use crate::config::SeaConfig;
 use crate::correlation::DERIVATIVES;
 use crate::error::SeaError;
 use crate::levinson::Whittle;
-use crate::limit::{check_channel, check_horizon, check_whole_samples, WienerLimit, MIN_PAST};
+use crate::limit::{
+    check_channel, check_horizon, check_whole_samples, ChannelParts, WienerLimit, MIN_PAST,
+};
 use crate::limit_increments::IncrementProblem;
 
 /// One target of [`joint_prediction_limits`]: a channel (index into `cfg.channels`) at
@@ -123,15 +125,14 @@ fn solve(
     let mut problems = Vec::with_capacity(targets.len());
     let mut horizons: Vec<(f64, LatentTables)> = Vec::new();
     for t in targets {
-        if !horizons.iter().any(|(h, _)| *h == t.horizon_s) {
-            horizons.push((t.horizon_s, LatentTables::new(cfg, t.horizon_s, n + 1)));
-        }
-        let at_horizon = horizons
-            .iter()
-            .find(|(h, _)| *h == t.horizon_s)
-            .map(|(_, tables)| tables)
-            .ok_or_else(|| SeaError::config("horizon", "internal: horizon table missing"))?;
-        let mut tp = TargetProblem::build(cfg, &blocks, &lags, at_horizon, *t, n)?;
+        let at = match horizons.iter().position(|(h, _)| *h == t.horizon_s) {
+            Some(i) => i,
+            None => {
+                horizons.push((t.horizon_s, LatentTables::new(cfg, t.horizon_s, n + 1)));
+                horizons.len() - 1
+            }
+        };
+        let mut tp = TargetProblem::build(cfg, &blocks, &lags, &horizons[at].1, *t, n)?;
         for rhs in tp.rhs.iter_mut() {
             for j in 0..n {
                 for b in 0..p {
@@ -295,12 +296,12 @@ pub fn default_past(cfg: &SeaConfig) -> usize {
     (2 * order).clamp(MIN_PAST, crate::config::LAG_CEILING)
 }
 
-/// Every latent in the channel's row has derivatives.
+/// Every latent in the channel's row has derivatives (as the own limits decide it).
 fn smooth_row(cfg: &SeaConfig, c: usize) -> bool {
-    cfg.mixing[c]
+    ChannelParts::of(cfg, c)
+        .parts
         .iter()
-        .zip(&cfg.channels)
-        .all(|(&m, ch)| m == 0.0 || ch.correlation.is_smooth())
+        .all(|(_, corr, _)| corr.is_smooth())
 }
 
 /// Each latent's R_l⁽ᵏ⁾(offset + sΔt), s = 0..len, tabulated once (a JONSWAP latent's
@@ -380,9 +381,7 @@ impl Blocks {
                 }
             }
             if !is_heading(cfg, a) {
-                let spec = &cfg.channels[a];
-                gamma[a * p + a] +=
-                    spec.noise_sd * spec.noise_sd + spec.quantum * spec.quantum / 12.0;
+                gamma[a * p + a] += cfg.channels[a].noise_variance();
             }
         }
         if let Some(a) = (0..p).find(|&a| !(gamma[a * p + a] > 0.0 && gamma[a * p + a].is_finite()))

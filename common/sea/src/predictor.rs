@@ -144,17 +144,7 @@ mod tests {
         for c in 0..2 {
             let p = WienerPredictor::new(&cfg, c, l as f64 * 0.05, Some(past)).unwrap();
             assert_eq!(p.increments, c == 1);
-            let unwrap = |v: &mut Vec<f64>, x: f64| {
-                let next = match v.last() {
-                    Some(&q) => q + (x - q + 180.0).rem_euclid(360.0) - 180.0,
-                    None => x,
-                };
-                v.push(next);
-            };
-            let mut y = Vec::new();
-            for s in &samples {
-                unwrap(&mut y, s.measured[c]);
-            }
+            let y = crate::generator::unwrapped(samples.iter().map(|s| s.measured[c]));
             let mut sse = [0.0; 3];
             let ks = p.span()..n - l;
             let count = ks.len() as f64;

@@ -154,18 +154,12 @@ mod tests {
         let samples = crate::generator::simulated(&cfg, 5, n);
         let p = 3;
         // all channels, the heading unwrapped, oldest first
-        let mut y = vec![0.0; n * p];
-        for (k, s) in samples.iter().enumerate() {
-            for b in 0..p {
-                let x = s.measured[b];
-                y[k * p + b] = if b == 1 && k > 0 {
-                    let q = y[(k - 1) * p + b];
-                    q + (x - q + 180.0).rem_euclid(360.0) - 180.0
-                } else {
-                    x
-                };
-            }
-        }
+        let yaw = crate::generator::unwrapped(samples.iter().map(|s| s.measured[1]));
+        let y: Vec<f64> = samples
+            .iter()
+            .zip(&yaw)
+            .flat_map(|(s, &h)| [s.measured[0], h, s.measured[2]])
+            .collect();
         for c in 0..p {
             let pred =
                 JointWienerPredictor::with_past_at_most(&cfg, c, l as f64 * 0.05, past).unwrap();

@@ -233,7 +233,7 @@ fn select_channels(cfg: &SeaConfig, filter: Option<&str>) -> Result<Vec<usize>, 
 fn angle_error(pred: f64, truth: f64, circular: bool) -> f64 {
     let e = pred - truth;
     if circular {
-        (e + 180.0).rem_euclid(360.0) - 180.0
+        change::wrap180(e)
     } else {
         e
     }

@@ -2,7 +2,7 @@
 //! and against the stationary limit when the drift vanishes.
 
 use super::*;
-use crate::generator::{SeaGenerator, SeaSample};
+use crate::generator::unwrapped;
 use crate::limit::prediction_limit_with_past;
 use std::path::Path;
 
@@ -18,24 +18,13 @@ fn heading_sea(drift_sigma: f64, noise: f64) -> SeaConfig {
 
 /// Unwrapped noise-free and measured headings, and the true rate and acceleration.
 fn simulate(cfg: &SeaConfig, seed: u64, n: usize) -> [Vec<f64>; 4] {
-    let mut gen = SeaGenerator::new(cfg, seed).unwrap();
-    let mut s = SeaSample::default();
-    let mut out: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
-    let unwrap = |v: &mut Vec<f64>, x: f64| {
-        let next = match v.last() {
-            Some(&p) => p + (x - p + 180.0).rem_euclid(360.0) - 180.0,
-            None => x,
-        };
-        v.push(next);
-    };
-    for _ in 0..n {
-        gen.next(&mut s);
-        unwrap(&mut out[0], s.truth[0].angle);
-        unwrap(&mut out[1], s.measured[0]);
-        out[2].push(s.truth[0].rate);
-        out[3].push(s.truth[0].accel);
-    }
-    out
+    let samples = crate::generator::simulated(cfg, seed, n);
+    [
+        unwrapped(samples.iter().map(|s| s.truth[0].angle)),
+        unwrapped(samples.iter().map(|s| s.measured[0])),
+        samples.iter().map(|s| s.truth[0].rate).collect(),
+        samples.iter().map(|s| s.truth[0].accel).collect(),
+    ]
 }
 
 #[test]

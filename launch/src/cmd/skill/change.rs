@@ -16,7 +16,8 @@ pub struct Source {
     sb: SeaSample,
 }
 
-fn wrap180(x: f64) -> f64 {
+/// An angle difference in [−180, 180).
+pub(super) fn wrap180(x: f64) -> f64 {
     (x + 180.0).rem_euclid(360.0) - 180.0
 }
 

@@ -172,6 +172,16 @@ impl Runner {
     }
 }
 
+/// Sample `z` as an oracle stores it after `newest`: a heading unwrapped (shortest turn),
+/// a missing sample as a repeat of the last one (the simulator has none).
+fn continued(newest: Option<f64>, z: f64, circular: bool) -> f64 {
+    match newest {
+        _ if !z.is_finite() => newest.unwrap_or(0.0),
+        Some(q) if circular => q + super::change::wrap180(z - q),
+        _ => z,
+    }
+}
+
 /// The sea's joint Wiener predictor ([`JointWienerPredictor`]) at each horizon, on every
 /// channel's samples; its limits are ±1.96 and ±0.674 of its known error. The scored
 /// window's luck and the information of the neighbours, together, as a yardstick.
@@ -226,12 +236,7 @@ impl JointOracle {
         for b in 0..p {
             let newest = (self.seen > 0).then(|| self.past[prev * p + b]);
             let z = all.get(b).copied().unwrap_or(f64::NAN);
-            let y = match newest {
-                // a missing sample repeats the last one (the simulator has none)
-                _ if !z.is_finite() => newest.unwrap_or(0.0),
-                Some(q) if self.heading[b] => q + (z - q + 180.0).rem_euclid(360.0) - 180.0,
-                _ => z,
-            };
+            let y = continued(newest, z, self.heading[b]);
             self.past[self.at * p + b] = y;
             self.past[(self.at + self.span) * p + b] = y;
         }
@@ -282,12 +287,7 @@ impl Oracle {
 
     fn step(&mut self, z: f64, out: &mut [Scored; MAX_HORIZONS]) {
         let newest = (self.seen > 0).then(|| self.past[self.at]);
-        let y = match newest {
-            // a missing sample repeats the last one (the simulator has none)
-            _ if !z.is_finite() => newest.unwrap_or(0.0),
-            Some(p) if self.circular => p + (z - p + 180.0).rem_euclid(360.0) - 180.0,
-            _ => z,
-        };
+        let y = continued(newest, z, self.circular);
         self.at = (self.at + self.span - 1) % self.span;
         self.past[self.at] = y;
         self.past[self.at + self.span] = y;
