@@ -8,6 +8,7 @@
 //! eqs. 16, 17) and limits ([`quantile`], eq. 18). [`Estimator`] and [`Forecaster`] are
 //! the pipeline's two halves; [`ChannelModel`] runs both in the pipeline's order.
 
+pub mod carry;
 pub mod channel;
 pub mod diff;
 pub mod direct;
@@ -23,6 +24,7 @@ pub mod psi;
 pub mod quantile;
 pub mod reliability;
 pub mod rls;
+pub mod ship;
 pub mod spec;
 
 /// Largest AR order M.
@@ -46,3 +48,4 @@ pub use quantile::{normal_quantile, two_sided_z, Z50, Z95};
 pub use reliability::{reliable_horizon_s, DEFAULT_TOLERANCE_DEG};
 pub use rls::{ArRls, RlsEvent, P0_RELATIVE};
 pub use spec::{ModelKind, ModelSpec, DEFAULT_WARMUP_S, MAX_DIFF, MAX_WARMUP_S};
+pub use ship::ShipModel;

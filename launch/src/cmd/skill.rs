@@ -18,6 +18,7 @@ use change::{Source, FADE_S};
 use runner::{Runner, Scored, Setup, ALL, MODELS};
 use score::{Row, Score};
 use swellcast_csv::is_circular;
+use swellcast_model::carry::CarrySet;
 use swellcast_model::MAX_HORIZONS;
 use swellcast_sea::{
     heading_prediction_limit, prediction_limit, SeaConfig, SeaError, SeaGenerator, SeaSample,
@@ -73,6 +74,16 @@ pub struct Args {
     /// Length of the scored window after a change, seconds.
     #[arg(long, value_name = "S", default_value_t = 60.0)]
     pub window: f64,
+    /// Carried channels for the direct model, `CHANNEL=CARRIER:GAIN[+CARRIER:GAIN…][,…]`
+    /// (as `swellcast predict --carry`; gains from `swellcast fit --carry`): each carried
+    /// channel's model sees its samples less the gains × its carriers', and predicts as
+    /// that residual's prediction plus the gains × the carriers' predictions, its limits
+    /// scored on those combined predictions. Every channel of the sea then runs the
+    /// direct model, whichever --channel are scored. The limit column stays each
+    /// channel's own (univariate) limit, which a carried channel may go below: compare
+    /// with `--model joint-oracle` (docs/skill.md, *Carried channels*).
+    #[arg(long, value_name = "C=K:G[+K:G…][,…]")]
+    pub carry: Option<String>,
     /// Print JSON (one array of rows) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -139,6 +150,7 @@ pub fn run(args: Args) -> CliResult {
         models: &models,
         channels: &channels,
         tune: &tune,
+        carry: args.carry.as_deref(),
     };
     let rows = simulate_and_score(&plan)?;
     if args.json {
@@ -252,6 +264,7 @@ struct Plan<'a> {
     models: &'a [&'static str],
     channels: &'a [usize],
     tune: &'a [(String, f64)],
+    carry: Option<&'a str>,
 }
 
 fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
@@ -283,6 +296,15 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
         None => None,
     };
     let mut source = Source::new(gen, second, &circular);
+    // The direct model of every channel as one ship when channels are carried.
+    let mut ship = match plan.carry {
+        Some(text) if models.contains(&"direct") => {
+            let carry = CarrySet::parse(text, &names, &circular)
+                .map_err(|e| CliError::input(format!("--carry: {e}")))?;
+            Some(runner::carried_ship(dt, &circular, horizons, tune, carry)?)
+        }
+        _ => None,
+    };
     // Limits of the sea in force during the scored window.
     let limit_cfg = plan.change.map_or(cfg, |(to, _)| to);
 
@@ -319,7 +341,10 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
                         .map(|i| j[i].as_slice())
                 }),
             };
-            per.push(Runner::new(m, &setup).map_err(CliError::input)?);
+            per.push(match &ship {
+                Some(_) if *m == "direct" => Runner::Ship(c),
+                _ => Runner::new(m, &setup).map_err(CliError::input)?,
+            });
         }
         runners.push(per);
     }
@@ -334,6 +359,9 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
     let mut sample = SeaSample::default();
     for k in 0..n {
         source.next(&mut sample);
+        if let Some(ship) = ship.as_mut() {
+            ship.step(&sample.measured[..names.len()]);
+        }
         let slot = (k as usize) % ring;
         for (mi, per) in runners.iter_mut().enumerate() {
             for (ci, runner) in per.iter_mut().enumerate() {
@@ -359,11 +387,16 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
                         p.fallback,
                     );
                 }
-                runner.step(
-                    sample.measured[c],
-                    &sample.measured[..names.len()],
-                    &mut ring_buf[mi][ci][slot],
-                );
+                match (runner, ship.as_ref()) {
+                    (Runner::Ship(c), Some(ship)) => {
+                        runner::from_ship(ship, *c, &mut ring_buf[mi][ci][slot])
+                    }
+                    (runner, _) => runner.step(
+                        sample.measured[c],
+                        &sample.measured[..names.len()],
+                        &mut ring_buf[mi][ci][slot],
+                    ),
+                }
             }
         }
     }

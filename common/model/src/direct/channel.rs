@@ -37,6 +37,11 @@ impl DirectChannel {
         &self.out[..self.count]
     }
 
+    /// The forecaster's last predicted path ([`DirectForecaster::path`]).
+    pub fn path(&self) -> &[f64] {
+        self.fc.path()
+    }
+
     pub fn estimator(&self) -> &DirectEstimator {
         &self.est
     }

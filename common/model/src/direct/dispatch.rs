@@ -47,14 +47,41 @@ impl AnyChannelModel {
             ModelKind::Direct => {
                 let mut ds = DirectSpec::default_for_horizons(spec.dt, spec.circular, horizons_s);
                 ds.tolerance_deg = spec.tolerance_deg;
-                let channel = DirectChannel::new(&ds, horizons_s).map_err(spec_error)?;
-                Ok(AnyChannelModel::Direct(Box::new(DirectModel {
-                    channel,
-                    out: [Prediction::default(); MAX_REPORTED],
-                    n: horizons_s.len(),
-                    reliable_s: 0.0,
-                })))
+                Self::direct(&ds, horizons_s)
             }
+        }
+    }
+
+    /// The direct model with spec `ds` (its defaults changed, as `swellcast skill
+    /// --tune` does).
+    pub fn direct(ds: &DirectSpec, horizons_s: &[f64]) -> Result<Self, ModelError> {
+        let channel = DirectChannel::new(ds, horizons_s).map_err(spec_error)?;
+        Ok(AnyChannelModel::Direct(Box::new(DirectModel {
+            channel,
+            out: [Prediction::default(); MAX_REPORTED],
+            n: horizons_s.len(),
+            reliable_s: 0.0,
+        })))
+    }
+
+    /// The direct model's spec (None for the paper model).
+    pub fn direct_spec(&self) -> Option<&DirectSpec> {
+        match self {
+            AnyChannelModel::Paper(_) => None,
+            AnyChannelModel::Direct(m) => Some(m.channel.estimator().spec()),
+        }
+    }
+
+    /// The direct model's last predicted path and its predictions' flags, if the last
+    /// sample was accepted (None for the paper model, which has no path, or after a
+    /// rejected sample): what a carried channel combines ([`crate::carry`]).
+    pub fn direct_path(&self) -> Option<(&[f64], u32)> {
+        match self {
+            AnyChannelModel::Direct(m) => {
+                let flags = m.out.first().map_or(0, |p| p.flags);
+                (flags & DirectFlags::REJECTED == 0).then(|| (m.channel.path(), flags))
+            }
+            AnyChannelModel::Paper(_) => None,
         }
     }
 

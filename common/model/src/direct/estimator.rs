@@ -23,6 +23,7 @@
 //! estimated as E[(Δ³z)²]/20: Δ³ of a 20 Hz sea is dominated by the noise).
 
 use super::coarsen::Coarsen;
+use super::ewma::{clean_sd, Ewma};
 use super::family::deferred::{DeferredBank, Installed};
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
@@ -33,9 +34,6 @@ use super::unwrap::Unwrapper;
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_STEPS};
 
 const RING: usize = MAX_STEPS + 1;
-/// The variance left after subtracting the noise is kept at least this fraction of the
-/// raw residual variance (the noise estimate is itself noisy).
-const FLOOR: f64 = 0.05;
 /// A model whose error variance exceeds the hold's by this factor is reset.
 const DIVERGED: f64 = 100.0;
 /// Time constant of the fallback decision's error averages, seconds.
@@ -231,28 +229,6 @@ pub struct DirectCounters {
     pub changes: u64,
     /// Fits of the family bank (each a search of its grid or a climb, milliseconds).
     pub family_fits: u64,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Ewma {
-    alpha: f64,
-    mean: f64,
-    weight: f64,
-}
-
-impl Ewma {
-    fn new(alpha: f64) -> Self {
-        Ewma {
-            alpha,
-            mean: 0.0,
-            weight: 0.0,
-        }
-    }
-    /// Bias-corrected during the first samples (mean of what was seen so far).
-    fn push(&mut self, x: f64) {
-        self.weight = self.weight * (1.0 - self.alpha) + self.alpha;
-        self.mean += (x - self.mean) * (self.alpha / self.weight);
-    }
 }
 
 /// One horizon's RLS update β ← β + g(y − φᵀβ) with a stored shared gain; false if the
@@ -1179,7 +1155,6 @@ impl DirectEstimator {
         let nv = self.noise.mean.max(0.0);
         self.params.noise_sd = nv.sqrt();
         let hold = self.params.uses_fallback();
-        let clean = |raw: f64, noise: f64| (raw - noise).max(FLOOR * raw).sqrt();
         for h in 1..=self.steps {
             let i = h - 1;
             let (v, r, a) = if hold {
@@ -1188,13 +1163,7 @@ impl DirectEstimator {
                 (self.model_var[i], self.model_rate[i], self.model_accel[i])
             };
             let (tr, ta) = (self.stencils.rate(h), self.stencils.accel(h));
-            let sd = |e: Ewma, noise: f64| {
-                if e.weight > 0.0 {
-                    clean(e.mean, noise)
-                } else {
-                    f64::INFINITY
-                }
-            };
+            let sd = |e: Ewma, noise: f64| clean_sd(&e, noise);
             self.params.sd_angle[i] = sd(v, nv);
             // Noise in the measured error path: n_{t+h±k} (and n_{t+h}).
             self.params.sd_rate[i] = sd(r, stencil::noise_gain(tr) * nv);

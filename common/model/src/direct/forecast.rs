@@ -17,8 +17,8 @@ use super::stencil::{self, Stencils};
 use super::unwrap::{wrap_360, Unwrapper};
 use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_REPORTED, MAX_STEPS};
 
-const Z95: f64 = 1.959_963_984_540_054;
-const Z50: f64 = 0.674_489_750_196_081_7;
+pub(crate) const Z95: f64 = 1.959_963_984_540_054;
+pub(crate) const Z50: f64 = 0.674_489_750_196_081_7;
 
 /// One horizon's prediction of one channel.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -212,14 +212,32 @@ impl DirectForecaster {
 
     fn reliable_horizon(&self, params: &DirectParams) -> f64 {
         let max = (params.steps as usize).saturating_sub(self.spec.reach());
-        let mut best = 0;
-        for h in 1..=max {
-            if Z95 * params.sd_angle[h - 1] <= self.spec.tolerance_deg {
-                best = h;
-            } else {
-                break;
-            }
-        }
-        best as f64 * self.spec.dt
+        reliable_horizon(
+            &params.sd_angle[..max],
+            self.spec.tolerance_deg,
+            self.spec.dt,
+        )
     }
+
+    /// The last accepted sample's predicted path: offsets z_{K+m} − z_K for m =
+    /// 0..=steps (the safe predictor's under a fallback or while warming up). A carried
+    /// channel adds its carriers' paths to its residual's ([`crate::carry`]).
+    pub fn path(&self) -> &[f64] {
+        &self.path[..=self.spec.steps]
+    }
+
+    /// The whole-sample step of each reported horizon.
+    pub fn steps(&self) -> &[usize] {
+        &self.steps[..self.count]
+    }
+}
+
+/// The longest horizon (s) whose 95 % half-width is within `tolerance_deg` at it and at
+/// every shorter step; `sd_angle[h − 1]` is step h's sd.
+pub(crate) fn reliable_horizon(sd_angle: &[f64], tolerance_deg: f64, dt: f64) -> f64 {
+    let best = sd_angle
+        .iter()
+        .take_while(|&&sd| Z95 * sd <= tolerance_deg)
+        .count();
+    best as f64 * dt
 }

@@ -29,6 +29,7 @@
 pub mod channel;
 pub mod coarsen;
 pub mod dispatch;
+pub(crate) mod ewma;
 pub mod estimator;
 pub mod family;
 pub mod forecast;

@@ -1,8 +1,10 @@
 //! One channel's model, as `swellcast predict` runs it, behind one interface so the
 //! harness can score every model on the same samples.
 
+use crate::error::CliError;
+use swellcast_model::carry::CarrySet;
 use swellcast_model::direct::{DirectChannel, DirectFlags, DirectSpec};
-use swellcast_model::{ChannelModel, ModelSpec, MAX_HORIZONS};
+use swellcast_model::{ChannelModel, ModelSpec, ShipModel, MAX_HORIZONS};
 use swellcast_sea::{JointTarget, JointWienerPredictor, SeaConfig, WienerPredictor};
 
 /// Models the harness knows, by command-line name. `paper` is always scored; `oracle`
@@ -94,6 +96,9 @@ impl Scored {
 }
 
 pub enum Runner {
+    /// Channel `c` of the harness's [`ShipModel`], stepped once per sample for all
+    /// channels (the direct model with carried channels).
+    Ship(usize),
     Paper(Box<ChannelModel>),
     Direct(Box<DirectChannel>),
     Oracle(Box<Oracle>),
@@ -166,6 +171,7 @@ impl Runner {
                     };
                 }
             }
+            Runner::Ship(_) => {} // stepped by the harness with every channel
             Runner::Oracle(o) => o.step(z, out),
             Runner::JointOracle(o) => o.step(all, out),
         }
@@ -174,6 +180,38 @@ impl Runner {
 
 /// Sample `z` as an oracle stores it after `newest`: a heading unwrapped (shortest turn),
 /// a missing sample as a repeat of the last one (the simulator has none).
+/// The direct model (tuned as `--tune` says) on every channel, carried as `carry` says.
+pub fn carried_ship(
+    dt: f64,
+    circular: &[bool],
+    horizons: &[f64],
+    tune: &[(String, f64)],
+    carry: CarrySet,
+) -> Result<ShipModel, CliError> {
+    let specs = circular
+        .iter()
+        .map(|&c| tuned(DirectSpec::default_for_horizons(dt, c, horizons), tune))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CliError::input)?;
+    ShipModel::direct(&specs, horizons, carry).map_err(|e| CliError::input(format!("--carry: {e}")))
+}
+
+/// Channel `c`'s predictions from the ship at the last sample, as the direct runner
+/// reduces them.
+pub fn from_ship(ship: &ShipModel, c: usize, out: &mut [Scored; MAX_HORIZONS]) {
+    for (o, p) in out.iter_mut().zip(ship.predictions(c)) {
+        *o = Scored {
+            angle: p.angle,
+            rate: p.rate,
+            accel: p.accel,
+            half95: 0.5 * (p.hi95 - p.lo95),
+            half50: 0.5 * (p.hi50 - p.lo50),
+            warm: p.flags & DirectFlags::WARMING_UP == 0,
+            fallback: p.flags & DirectFlags::FALLBACK != 0,
+        };
+    }
+}
+
 fn continued(newest: Option<f64>, z: f64, circular: bool) -> f64 {
     match newest {
         _ if !z.is_finite() => newest.unwrap_or(0.0),

@@ -1,0 +1,350 @@
+//! [`Combiner`]: a carried channel's predictions, the residual's predicted path plus
+//! each carrier's times its gain, and limits scored on those combined predictions.
+//!
+//! Why the limits are scored here and not added from the parts: the parts' errors are
+//! not independent. A carried deformation's residual holds −gain × its carrier's sensor
+//! noise, which the carrier's own error holds too; adding the parts' limits in
+//! quadrature left def_mast's 50 % limits covering 53–58 % (docs/research/cross-channel).
+//! So the combiner keeps every origin's combined path, scores it against the carried
+//! channel's own samples as they arrive, and publishes the sd of those errors less the
+//! target's sensor noise, exactly as the direct estimator does for one channel
+//! (`DirectEstimator::publish_sd`): a 20 s mean of out-of-sample errors.
+//!
+//! Allocation-free per sample: every buffer is sized at construction.
+
+use crate::direct::ewma::{clean_sd, Ewma};
+use crate::direct::forecast::{reliable_horizon, Z50, Z95};
+use crate::direct::stencil::{self, Stencils};
+use crate::direct::unwrap::{wrap_360, Unwrapper};
+use crate::direct::{
+    DirectFlags, DirectPrediction, DirectSpec, DirectSpecError, MAX_REPORTED, MAX_STEPS,
+};
+
+use super::{Carry, MAX_CARRIERS};
+
+const RING: usize = MAX_STEPS + 1;
+
+/// The flags a carried channel's predictions inherit from its parts.
+const INHERITED: u32 = DirectFlags::WARMING_UP | DirectFlags::RESET | DirectFlags::FALLBACK;
+
+/// Counters of a carried channel.
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+pub struct CombinerCounters {
+    /// Samples of the channel itself that were not finite.
+    pub rejected: u64,
+    /// Samples whose residual could not be formed or predicted (a carrier's sample or
+    /// prediction missing) while the channel's own was finite.
+    pub carrier_missing: u64,
+}
+
+/// One part's contribution at sample K: its predicted path (offsets from its sample K,
+/// steps 0..=steps) and its predictions' flags.
+#[derive(Debug, Clone, Copy)]
+pub struct Part<'a> {
+    pub path: &'a [f64],
+    pub flags: u32,
+}
+
+pub struct Combiner {
+    spec: DirectSpec,
+    gains: [f64; MAX_CARRIERS],
+    carriers: usize,
+    stencils: Box<Stencils>,
+    unwrap: Unwrapper,
+    /// Unwrapped samples by t mod RING (NaN where rejected).
+    z: [f64; RING],
+    /// Each origin's combined path and its errors so far, by origin mod RING.
+    paths: Box<[[f64; RING]; RING]>,
+    errs: Box<[[f64; RING]; RING]>,
+    valid: [bool; RING],
+    var: [Ewma; MAX_STEPS],
+    rate: [Ewma; MAX_STEPS],
+    accel: [Ewma; MAX_STEPS],
+    noise: Ewma,
+    d3: [f64; 4],
+    d3_seen: usize,
+    path: [f64; RING],
+    t: u64,
+    /// First origin scored since the parts were last warm (None while warming up).
+    scoring_from: Option<u64>,
+    reported: [usize; MAX_REPORTED],
+    horizons: [f64; MAX_REPORTED],
+    count: usize,
+    out: [DirectPrediction; MAX_REPORTED],
+    reliable_s: f64,
+    counters: CombinerCounters,
+}
+
+impl Combiner {
+    /// The combiner of `carry` (the gains in its carriers' order) for a channel with
+    /// direct spec `spec`, reporting `horizons_s` (as its forecaster would).
+    pub fn new(
+        spec: &DirectSpec,
+        carry: &Carry,
+        horizons_s: &[f64],
+    ) -> Result<Self, DirectSpecError> {
+        spec.validate()?;
+        let bad = |msg: String| DirectSpecError {
+            field: "carry",
+            msg,
+        };
+        if carry.carriers.is_empty() || carry.carriers.len() > MAX_CARRIERS {
+            return Err(bad(format!(
+                "{} carriers, need 1..={MAX_CARRIERS}",
+                carry.carriers.len()
+            )));
+        }
+        if horizons_s.is_empty() || horizons_s.len() > MAX_REPORTED {
+            return Err(DirectSpecError {
+                field: "horizons",
+                msg: format!("{} horizons, need 1..={MAX_REPORTED}", horizons_s.len()),
+            });
+        }
+        let mut gains = [0.0; MAX_CARRIERS];
+        for (g, &(_, k)) in gains.iter_mut().zip(&carry.carriers) {
+            *g = k;
+        }
+        let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
+        let e = Ewma::new(alpha);
+        let mut c = Combiner {
+            spec: *spec,
+            gains,
+            carriers: carry.carriers.len(),
+            stencils: Box::new(Stencils::new(
+                spec.steps,
+                spec.rate_window,
+                spec.accel_window,
+                spec.dt,
+            )),
+            unwrap: Unwrapper::default(),
+            z: [f64::NAN; RING],
+            paths: Box::new([[0.0; RING]; RING]),
+            errs: Box::new([[0.0; RING]; RING]),
+            valid: [false; RING],
+            var: [e; MAX_STEPS],
+            rate: [e; MAX_STEPS],
+            accel: [e; MAX_STEPS],
+            noise: e,
+            d3: [0.0; 4],
+            d3_seen: 0,
+            path: [0.0; RING],
+            t: 0,
+            scoring_from: None,
+            reported: [0; MAX_REPORTED],
+            horizons: [0.0; MAX_REPORTED],
+            count: horizons_s.len(),
+            out: [DirectPrediction::default(); MAX_REPORTED],
+            reliable_s: 0.0,
+            counters: CombinerCounters::default(),
+        };
+        let max = spec.steps - spec.reach();
+        for (i, &h) in horizons_s.iter().enumerate() {
+            let l = (h / spec.dt).round();
+            if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
+                return Err(DirectSpecError {
+                    field: "horizons",
+                    msg: format!("{h} s is not 1..={max} samples of {} s", spec.dt),
+                });
+            }
+            c.reported[i] = l as usize;
+            c.horizons[i] = h;
+        }
+        for p in c.out.iter_mut() {
+            p.flags = DirectFlags::WARMING_UP;
+        }
+        Ok(c)
+    }
+
+    pub fn counters(&self) -> CombinerCounters {
+        self.counters
+    }
+
+    /// The last accepted sample's combined path (offsets z_{K+m} − z_K, m = 0..=steps):
+    /// what a channel this one carries adds in its turn.
+    pub fn path(&self) -> &[f64] {
+        &self.path[..=self.spec.steps]
+    }
+
+    /// The last step's predictions.
+    pub fn predictions(&self) -> &[DirectPrediction] {
+        &self.out[..self.count]
+    }
+
+    /// Takes the carried channel's own sample K (as measured), the residual's part (None
+    /// if its forecaster rejected sample K) and each carrier's part in the carry's order
+    /// (None if missing), and predicts K + l. A sample that cannot be predicted leaves
+    /// the previous predictions, flagged REJECTED.
+    pub fn step(
+        &mut self,
+        z_deg: f64,
+        residual: Option<Part<'_>>,
+        carriers: &[Option<Part<'_>>],
+    ) -> &[DirectPrediction] {
+        let slot = (self.t % RING as u64) as usize;
+        let z = if z_deg.is_finite() {
+            let u = if self.spec.circular {
+                self.unwrap.unwrap(z_deg)
+            } else {
+                z_deg
+            };
+            self.noise_update(u);
+            u
+        } else {
+            self.counters.rejected += 1;
+            f64::NAN
+        };
+        self.z[slot] = z;
+        self.score(z);
+        let parts = residual.filter(|_| z.is_finite()).and_then(|r| {
+            let mut flags = r.flags;
+            let steps = self.spec.steps;
+            if r.path.len() <= steps {
+                return None;
+            }
+            self.path[..=steps].copy_from_slice(&r.path[..=steps]);
+            for (i, c) in carriers.iter().take(self.carriers).enumerate() {
+                let c = (*c)?;
+                if c.path.len() <= steps {
+                    return None;
+                }
+                flags |= c.flags;
+                let g = self.gains[i];
+                for (p, q) in self.path[..=steps].iter_mut().zip(&c.path[..=steps]) {
+                    *p += g * q;
+                }
+            }
+            (carriers.len() >= self.carriers).then_some(flags & INHERITED)
+        });
+        let Some(flags) = parts else {
+            if z.is_finite() {
+                self.counters.carrier_missing += 1;
+            }
+            self.valid[slot] = false;
+            self.t += 1;
+            for p in self.out.iter_mut() {
+                p.flags |= DirectFlags::REJECTED;
+            }
+            return &self.out[..self.count];
+        };
+        self.paths[slot][..=self.spec.steps].copy_from_slice(&self.path[..=self.spec.steps]);
+        self.errs[slot][0] = 0.0;
+        self.valid[slot] = true;
+        let flags = self.warm_up(flags);
+        self.publish(z, flags);
+        self.t += 1;
+        &self.out[..self.count]
+    }
+
+    /// While any part warms up the combined errors are not scored; once all are warm the
+    /// statistics start afresh, and the predictions stay flagged WARMING_UP until the
+    /// first origin since then has been scored at every step.
+    fn warm_up(&mut self, flags: u32) -> u32 {
+        if flags & DirectFlags::WARMING_UP != 0 {
+            self.scoring_from = None;
+            return flags;
+        }
+        let from = *self.scoring_from.get_or_insert_with(|| {
+            let e = Ewma::new(self.noise.alpha);
+            for v in self
+                .var
+                .iter_mut()
+                .chain(self.rate.iter_mut())
+                .chain(self.accel.iter_mut())
+            {
+                *v = e;
+            }
+            self.t
+        });
+        if self.t < from + self.spec.steps as u64 {
+            flags | DirectFlags::WARMING_UP
+        } else {
+            flags
+        }
+    }
+
+    fn noise_update(&mut self, z: f64) {
+        // Δ³z = z_t − 3z_{t−1} + 3z_{t−2} − z_{t−3}; Var = 20σ² for white noise.
+        self.d3 = [z, self.d3[0], self.d3[1], self.d3[2]];
+        self.d3_seen += 1;
+        if self.d3_seen >= 4 {
+            let d = self.d3[0] - 3.0 * self.d3[1] + 3.0 * self.d3[2] - self.d3[3];
+            self.noise.push(d * d / 20.0);
+        }
+    }
+
+    /// Scores every origin in flight against sample `z`; an origin whose last step has
+    /// arrived adds its errors to the statistics.
+    fn score(&mut self, z: f64) {
+        let steps = self.spec.steps;
+        for m in 1..=steps {
+            let Some(s) = self.t.checked_sub(m as u64) else {
+                break;
+            };
+            let o = (s % RING as u64) as usize;
+            if !self.valid[o] {
+                continue;
+            }
+            let e = (z - self.z[o]) - self.paths[o][m];
+            if !e.is_finite() {
+                self.valid[o] = false;
+                continue;
+            }
+            self.errs[o][m] = e;
+            if m == steps && self.scoring_from.is_some_and(|from| s >= from) {
+                self.complete(o);
+            }
+        }
+    }
+
+    fn complete(&mut self, o: usize) {
+        let steps = self.spec.steps;
+        let e = &self.errs[o][..=steps];
+        for (v, x) in self.var.iter_mut().zip(&e[1..]) {
+            v.push(x * x);
+        }
+        for h in 1..=steps - self.spec.reach() {
+            let er = stencil::apply_slice(self.stencils.rate(h), e);
+            let ea = stencil::apply_slice(self.stencils.accel(h), e);
+            self.rate[h - 1].push(er * er);
+            self.accel[h - 1].push(ea * ea);
+        }
+    }
+
+    fn publish(&mut self, z: f64, flags: u32) {
+        let nv = self.noise.mean.max(0.0);
+        let max = self.spec.steps - self.spec.reach();
+        let mut sd_angle = [f64::INFINITY; MAX_STEPS];
+        for (sd, v) in sd_angle.iter_mut().zip(&self.var).take(max) {
+            *sd = clean_sd(v, nv);
+        }
+        self.reliable_s = if flags & DirectFlags::WARMING_UP == 0 {
+            reliable_horizon(&sd_angle[..max], self.spec.tolerance_deg, self.spec.dt)
+        } else {
+            0.0
+        };
+        for i in 0..self.count {
+            let h = self.reported[i];
+            let (tr, ta) = (self.stencils.rate(h), self.stencils.accel(h));
+            let mut angle = z + self.path[h];
+            if self.spec.circular {
+                angle = wrap_360(angle);
+            }
+            let sd = sd_angle[h - 1];
+            self.out[i] = DirectPrediction {
+                horizon_s: self.horizons[i],
+                angle,
+                rate: stencil::apply_slice(tr, &self.path),
+                accel: stencil::apply_slice(ta, &self.path),
+                sd,
+                sd_rate: clean_sd(&self.rate[h - 1], stencil::noise_gain(tr) * nv),
+                sd_accel: clean_sd(&self.accel[h - 1], stencil::noise_gain(ta) * nv),
+                lo95: angle - Z95 * sd,
+                hi95: angle + Z95 * sd,
+                lo50: angle - Z50 * sd,
+                hi50: angle + Z50 * sd,
+                flags,
+                reliable_s: self.reliable_s,
+            };
+        }
+    }
+}
