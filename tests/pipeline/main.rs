@@ -51,6 +51,13 @@ fn csv_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
     replay_twice_equals_offline(Model::Default, DIRECT_ROWS);
 }
 
+/// Carried channels (a carried roll that carries the yaw): the estimators estimate the
+/// residuals and the predictor combines them, byte for byte as `swellcast predict --carry`.
+#[test]
+fn carried_channels_replay_equals_offline_predict_byte_for_byte() {
+    replay_twice_equals_offline(Model::Carried, DIRECT_ROWS);
+}
+
 #[test]
 fn paper_model_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
     replay_twice_equals_offline(Model::Paper, ROWS);

@@ -105,16 +105,23 @@ pub enum Model {
     /// predict`'s default (no `--model`), the direct model.
     Default,
     Paper,
+    /// The default model with carried channels ([`CARRY`]): a roll carried by the pitch
+    /// and a yaw by that carried roll.
+    Carried,
 }
+
+/// The carries of [`Model::Carried`], in `swellcast predict --carry`'s text form.
+pub const CARRY: &str = "roll=pitch:0.1,yaw=roll:0.05";
 
 /// A replay config for `csv` (lossless at max speed unless `speed` is a factor).
 pub fn write_replay_config(path: &Path, csv: &Path, speed: &str, recorders: usize, model: Model) {
-    let model = match model {
-        Model::Default => "",
-        Model::Paper => "[model]\nkind = \"paper\"\n",
+    let (model, carry) = match model {
+        Model::Default => ("", String::new()),
+        Model::Paper => ("[model]\nkind = \"paper\"\n", String::new()),
+        Model::Carried => ("", format!("carry = \"{CARRY}\"\n")),
     };
     let text = format!(
-        "horizons = [0.1, 0.5, 1.0]\nwait_for_recorders = {recorders}\n[source]\nkind = \"csv\"\npath = \"{}\"\nspeed = {speed}\n{model}[supervisor]\nheartbeat_ms = 200\nheartbeat_timeout_ms = 2000\nrestart_backoff_ms = 50\n",
+        "horizons = [0.1, 0.5, 1.0]\n{carry}wait_for_recorders = {recorders}\n[source]\nkind = \"csv\"\npath = \"{}\"\nspeed = {speed}\n{model}[supervisor]\nheartbeat_ms = 200\nheartbeat_timeout_ms = 2000\nrestart_backoff_ms = 50\n",
         csv.display()
     );
     std::fs::write(path, text).expect("write config");
@@ -217,8 +224,14 @@ pub fn offline_predict(csv: &Path, out: &Path, model: Model) {
         .arg(csv)
         .arg("--output")
         .arg(out);
-    if model == Model::Paper {
-        cmd.args(["--model", "paper"]);
+    match model {
+        Model::Paper => {
+            cmd.args(["--model", "paper"]);
+        }
+        Model::Carried => {
+            cmd.args(["--carry", CARRY]);
+        }
+        Model::Default => {}
     }
     let s = cmd.status().expect("swellcast predict");
     assert!(s.success(), "swellcast predict failed: {s}");

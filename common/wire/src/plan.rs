@@ -33,6 +33,11 @@ pub struct Plan {
     /// Start gate: subscribers the predictions topic must have (pointing, the
     /// launcher's monitor and `wait_for_recorders` recorders).
     pub gate_prediction_subscribers: usize,
+    /// Carried channels, in the text form of `swellcast predict --carry`
+    /// (`swellcast_model::carry`); empty: none. The estimator of a carried channel
+    /// estimates its residual; the predictor combines it with its carriers'.
+    #[serde(default)]
+    pub carry: String,
 }
 
 /// One channel and its model.
@@ -184,6 +189,25 @@ impl Plan {
         if self.heartbeat_ms == 0 {
             return Err("heartbeat_ms must be > 0".into());
         }
+        let carry = self.carry_set()?;
+        for k in carry.carries() {
+            for c in std::iter::once(k.channel).chain(k.carriers.iter().map(|p| p.0)) {
+                if self.channels[c].model.kind != ModelChoice::Direct {
+                    return Err(format!(
+                        "carry: `{}` is carried or carries, which needs the direct model",
+                        self.channels[c].name
+                    ));
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// The carried channels, validated against the channels' names.
+    pub fn carry_set(&self) -> Result<swellcast_model::carry::CarrySet, String> {
+        let names: Vec<String> = self.channels.iter().map(|c| c.name.clone()).collect();
+        let circular: Vec<bool> = self.channels.iter().map(|c| c.circular).collect();
+        swellcast_model::carry::CarrySet::parse(&self.carry, &names, &circular)
+            .map_err(|e| format!("carry: {e}"))
     }
 }

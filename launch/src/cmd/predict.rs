@@ -10,10 +10,10 @@
 use crate::error::{CliError, CliResult};
 use std::path::{Path, PathBuf};
 use swellcast_csv::{is_circular, PredictionRow, PredictionWriter, SeriesReader};
-use swellcast_model::direct::AnyChannelModel;
+use swellcast_model::carry::CarrySet;
 use swellcast_model::{
-    horizon_steps, ModelError, ModelKind, ModelSpec, MAX_AR_ORDER, MAX_DIFF, MAX_HORIZONS,
-    MAX_MA_ORDER,
+    horizon_steps, ModelError, ModelKind, ModelSpec, ShipModel, MAX_AR_ORDER, MAX_DIFF,
+    MAX_HORIZONS, MAX_MA_ORDER,
 };
 
 /// Predict every sample of an angle file (see docs/model.md).
@@ -59,6 +59,15 @@ pub struct Args {
     /// 0.05, as the pipeline's `[model] tolerance_deg`].
     #[arg(long, value_name = "DEG")]
     pub tolerance: Option<String>,
+    /// Carried channels (direct model only): `CHANNEL=CARRIER:GAIN[+CARRIER:GAIN…][,…]`,
+    /// e.g. `yaw=roll:0.0477,def_mast=def_transverse:0.4938+roll:0.00114`, the gains
+    /// fitted on a recording of the same ship by `swellcast fit --carry`. A carried
+    /// channel's model sees its samples less the gains × its carriers'; its predictions
+    /// are that residual's plus the gains × the carriers' predictions, with limits scored
+    /// on those combined predictions (docs/skill.md, *Carried channels*). A carrier must
+    /// be a level channel (not yaw/heading). [default: none]
+    #[arg(long, value_name = "C=K:G[+K:G…][,…]")]
+    pub carry: Option<String>,
 }
 
 const AFTER_HELP: &str = "\
@@ -119,11 +128,19 @@ pub fn run(args: Args) -> CliResult {
             ))
         })?;
     }
-    let mut models = Vec::with_capacity(channels.len());
-    for name in &channels {
-        let spec = spec_for(&opts, dt, is_circular(name));
-        models.push(AnyChannelModel::new(&spec, &opts.horizons).map_err(option_error)?);
+    let circular: Vec<bool> = channels.iter().map(|n| is_circular(n)).collect();
+    let carry = match &args.carry {
+        Some(text) => CarrySet::parse(text, &channels, &circular)
+            .map_err(|e| CliError::input(format!("--carry: {e}")))?,
+        None => CarrySet::none(channels.len()),
+    };
+    if !carry.is_empty() && opts.kind != ModelKind::Direct {
+        return Err(CliError::input(
+            "--carry: applies to --model direct only (the paper model has no predicted path to combine)",
+        ));
     }
+    let specs: Vec<ModelSpec> = circular.iter().map(|&c| spec_for(&opts, dt, c)).collect();
+    let mut models = ShipModel::new(&specs, &opts.horizons, carry).map_err(option_error)?;
 
     let mut out = PredictionWriter::create(&args.output)
         .map_err(|e| CliError::runtime(format!("{}: cannot create: {e}", args.output.display())))?;
@@ -132,13 +149,13 @@ pub fn run(args: Args) -> CliResult {
     };
     let mut rows_out: u64 = 0;
     let mut step_row = |t: f64, values: &[f64], out: &mut PredictionWriter| -> CliResult {
-        for ((model, name), &z) in models.iter_mut().zip(&channels).zip(values) {
-            model.step(z);
-            if !model.is_warm() {
+        models.step(values);
+        for (c, name) in channels.iter().enumerate() {
+            if !models.is_warm(c) {
                 continue;
             }
-            let reliable_s = model.reliable_horizon_s();
-            for p in model.predictions() {
+            let reliable_s = models.reliable_horizon_s(c);
+            for p in models.predictions(c) {
                 out.write(&PredictionRow {
                     t,
                     channel: name,
@@ -181,12 +198,19 @@ fn report(
     input: &Path,
     output: &Path,
     channels: &[String],
-    models: &[AnyChannelModel],
+    models: &ShipModel,
     rows_in: u64,
     rows_out: u64,
 ) {
-    for (name, m) in channels.iter().zip(models) {
-        let (e, f) = m.counters();
+    for (c, name) in channels.iter().enumerate() {
+        if let Some(k) = models.carry_counters(c) {
+            tracing::info!(
+                channel = %name,
+                carrier_missing = k.carrier_missing,
+                "carried channel: samples without a carrier"
+            );
+        }
+        let (e, f) = models.counters(c);
         tracing::info!(
             channel = %name,
             repairs = e.repairs,
@@ -233,6 +257,7 @@ fn option_error(e: ModelError) -> CliError {
                 "ar_order" => "--ar-order",
                 "ma_order" => "--ma-order",
                 "forgetting" => "--forgetting",
+                "carry" => "--carry",
                 other => other,
             };
             CliError::input(format!("{flag}: {msg}"))

@@ -1,13 +1,19 @@
 //! One channel's direct-model estimator (issue 5): the multi-horizon RLS regressions of
 //! `swellcast_model::direct::DirectEstimator`, the very code `DirectChannel` runs inside
 //! `swellcast predict`, so the pipeline's parameters are bit-identical to offline.
+//! A carried channel's estimator estimates its residual (the channel less its carriers'
+//! gains × samples, `swellcast_model::carry`), as `ShipModel` does offline.
 
+use swellcast_model::carry::CarrySet;
 use swellcast_model::direct::{DirectEstimator, DirectParams, DirectSpec, DirectSpecError};
 use swellcast_service_kit::direct::DirectHeader;
-use swellcast_wire::AttitudeFrame;
+use swellcast_wire::{AttitudeFrame, MAX_CHANNELS};
 
 pub struct DirectChannelEstimator {
     estimator: DirectEstimator,
+    /// The plan's carries (this channel's residual is what it estimates, if carried).
+    carry: CarrySet,
+    circular: bool,
     channel: u16,
     generation: u32,
     frames: u64,
@@ -16,6 +22,7 @@ pub struct DirectChannelEstimator {
 impl DirectChannelEstimator {
     pub fn new(
         spec: &DirectSpec,
+        carry: CarrySet,
         channel: usize,
         generation: u32,
     ) -> Result<Self, DirectSpecError> {
@@ -32,6 +39,8 @@ impl DirectChannelEstimator {
         }
         Ok(Self {
             estimator,
+            carry,
+            circular: spec.circular,
             channel: channel as u16,
             generation,
             frames: 0,
@@ -45,7 +54,17 @@ impl DirectChannelEstimator {
         if f.is_end_of_stream() {
             return None;
         }
-        let p = self.estimator.update(f.value(self.channel as usize));
+        let c = self.channel as usize;
+        let z = if self.carry.of(c).is_some() {
+            let mut values = [f64::NAN; MAX_CHANNELS];
+            for (i, v) in values.iter_mut().enumerate() {
+                *v = f.value(i);
+            }
+            self.carry.residual(c, &values, self.circular)
+        } else {
+            f.value(c)
+        };
+        let p = self.estimator.update(z);
         self.frames += 1;
         Some((
             p,
@@ -85,7 +104,7 @@ mod tests {
     #[test]
     fn publishes_what_the_model_estimates_with_stream_indices() {
         let spec = DirectSpec::default_for(0.05, false, 1.0);
-        let mut est = DirectChannelEstimator::new(&spec, 0, 1).expect("spec");
+        let mut est = DirectChannelEstimator::new(&spec, CarrySet::none(1), 0, 1).expect("spec");
         let mut reference = DirectEstimator::new(&spec).expect("spec");
         for k in 0..1400u64 {
             let z = if k == 700 {

@@ -102,7 +102,7 @@ fn run() -> ServiceResult {
         }
         ModelChoice::Direct => {
             let spec = direct_spec_for(ch, plan.dt, &plan.horizons)?;
-            let est = DirectChannelEstimator::new(&spec, c, generation)?;
+            let est = DirectChannelEstimator::new(&spec, plan.carry_set()?, c, generation)?;
             serve(&plan, c, generation, est)
         }
     }

@@ -4,6 +4,7 @@
 //! output slot; a rejected sample repeats the previous predictions.
 
 use crate::ring::{handover_frames, ParamsRing};
+use swellcast_model::carry::Part;
 use swellcast_model::direct::{
     DirectEstimator, DirectFlags, DirectForecaster, DirectParams, DirectPrediction, DirectSpec,
     DirectSpecError, MAX_REPORTED,
@@ -42,6 +43,16 @@ impl DirectChannel {
             });
     }
 
+    /// The last forecast's predicted path and flags, if its sample was accepted: what a
+    /// carried channel combines (`swellcast_model::carry`).
+    pub fn part(&self) -> Option<Part<'_>> {
+        let flags = self.out[0].flags;
+        (flags & DirectFlags::REJECTED == 0).then(|| Part {
+            path: self.forecaster.path(),
+            flags,
+        })
+    }
+
     pub fn ready_for(&self, need: u64) -> bool {
         self.ring.ready_for(need)
     }
@@ -76,5 +87,22 @@ impl DirectChannel {
             w.horizons[h] = crate::horizon_forecast(&p.into());
         }
         q
+    }
+}
+
+/// Writes a carried channel's combined predictions over its residual's in `w` (the
+/// parameters' quality bits stay the residual's: the combiner's own WARMING_UP is added).
+pub fn write_combined(preds: &[DirectPrediction], z: f64, w: &mut ChannelForecast) {
+    let Some(first) = preds.first() else {
+        return;
+    };
+    w.z = z;
+    w.sigma_a = first.sd;
+    w.reliable_s = first.reliable_s;
+    if first.flags & DirectFlags::WARMING_UP != 0 {
+        w.quality |= quality::WARMING_UP;
+    }
+    for (h, p) in preds.iter().enumerate() {
+        w.horizons[h] = crate::horizon_forecast(&p.into());
     }
 }

@@ -15,6 +15,8 @@ pub mod timing;
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
+use swellcast_model::carry::{CarrySet, Combiner, Part, MAX_CARRIERS};
+use swellcast_model::direct::DirectFlags;
 use swellcast_service_kit::direct::direct_spec_for;
 use swellcast_service_kit::model::{params_from_wire, spec_for};
 use swellcast_wire::plan::ModelChoice;
@@ -65,6 +67,13 @@ pub type BuildError = Box<dyn std::error::Error>;
 
 pub struct Predictor {
     channels: Vec<ChannelPredictor>,
+    /// Bit c: channel c is a heading.
+    circular: u32,
+    /// The plan's carries, the order that predicts carriers first, and each carried
+    /// channel's combiner (`swellcast_model::carry`, as `ShipModel` offline).
+    carry: CarrySet,
+    order: Vec<usize>,
+    combiners: Vec<Option<Box<Combiner>>>,
     names: [[u8; NAME_LEN]; swellcast_wire::MAX_CHANNELS],
     horizons: usize,
     pending: VecDeque<(AttitudeFrame, Instant)>,
@@ -95,8 +104,29 @@ impl Predictor {
             });
             names[c] = name::encode(&ch.name);
         }
+        let carry = plan.carry_set()?;
+        let mut combiners: Vec<Option<Box<Combiner>>> =
+            plan.channels.iter().map(|_| None).collect();
+        for k in carry.carries() {
+            let spec = direct_spec_for(&plan.channels[k.channel], plan.dt, &plan.horizons)?;
+            combiners[k.channel] = Some(Box::new(Combiner::new(&spec, k, &plan.horizons)?));
+        }
+        let order = if carry.is_empty() {
+            (0..channels.len()).collect()
+        } else {
+            carry.order()
+        };
+        let circular = plan
+            .channels
+            .iter()
+            .enumerate()
+            .fold(0u32, |m, (c, ch)| m | (u32::from(ch.circular) << c));
         Ok(Self {
             channels,
+            circular,
+            carry,
+            order,
+            combiners,
             names,
             horizons: plan.horizons.len(),
             pending: VecDeque::with_capacity(capacity),
@@ -196,18 +226,63 @@ impl Predictor {
             return true;
         }
         let need = f.seq.checked_sub(1);
-        for (c, ch) in self.channels.iter_mut().enumerate() {
-            let z = f.value(c);
+        let mut values = [f64::NAN; swellcast_wire::MAX_CHANNELS];
+        for (c, v) in values.iter_mut().enumerate().take(self.channels.len()) {
+            *v = f.value(c);
+        }
+        for i in 0..self.order.len() {
+            let c = self.order[i];
+            let z = values[c];
+            let x = self.carry.residual(c, &values, self.channel_circular(c));
             let w = &mut out.channels[c];
-            if ch.predict(need, z, w) != 0 {
+            if self.channels[c].predict(need, x, w) != 0 {
                 self.counters.stale += 1;
             }
+            self.combine(c, z, &mut out.channels[c]);
             if !z.is_finite() {
-                w.quality |= quality::INVALID_SAMPLE;
+                out.channels[c].quality |= quality::INVALID_SAMPLE;
             }
         }
         self.counters.predicted += 1;
         true
+    }
+}
+
+impl Predictor {
+    fn channel_circular(&self, c: usize) -> bool {
+        self.circular & (1 << c) != 0
+    }
+
+    /// A carried channel's predictions: its residual's (just forecast into `w`) plus its
+    /// carriers' (forecast before it), from its combiner.
+    fn combine(&mut self, c: usize, z: f64, w: &mut swellcast_wire::ChannelForecast) {
+        let (Some(mut comb), Some(k)) = (self.combiners[c].take(), self.carry.of(c)) else {
+            return;
+        };
+        let part_of = |j: usize| -> Option<Part<'_>> {
+            match (&self.combiners[j], &self.channels[j]) {
+                (Some(cj), _) => {
+                    let flags = cj.predictions().first().map_or(0, |q| q.flags);
+                    (flags & DirectFlags::REJECTED == 0).then(|| Part {
+                        path: cj.path(),
+                        flags,
+                    })
+                }
+                (None, ChannelPredictor::Direct(d)) => d.part(),
+                (None, ChannelPredictor::Paper(_)) => None,
+            }
+        };
+        let residual = match &self.channels[c] {
+            ChannelPredictor::Direct(d) => d.part(),
+            ChannelPredictor::Paper(_) => None,
+        };
+        let mut parts: [Option<Part<'_>>; MAX_CARRIERS] = [None; MAX_CARRIERS];
+        for (p, &(j, _)) in parts.iter_mut().zip(&k.carriers) {
+            *p = part_of(j);
+        }
+        let preds = comb.step(z, residual, &parts[..k.carriers.len()]);
+        direct::write_combined(preds, z, w);
+        self.combiners[c] = Some(comb);
     }
 }
 

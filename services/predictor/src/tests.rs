@@ -44,6 +44,7 @@ fn plan_with(kind: ModelChoice) -> Plan {
         start_gate_ms: 1000,
         gate_attitude_subscribers: 0,
         gate_prediction_subscribers: 0,
+        carry: String::new(),
     }
 }
 

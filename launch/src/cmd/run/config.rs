@@ -17,6 +17,9 @@ pub const DEFAULT_CONFIG: &str = include_str!("../../../config/simulator.toml");
 #[serde(deny_unknown_fields)]
 pub struct RunConfig {
     pub horizons: Option<Vec<f64>>,
+    /// Carried channels (`swellcast predict --carry`'s text form; gains from `swellcast
+    /// fit --carry`).
+    pub carry: Option<String>,
     pub flow: Option<Flow>,
     #[serde(default)]
     pub wait_for_recorders: usize,
@@ -236,6 +239,7 @@ pub fn resolve(cfg: &RunConfig, base: &Path, prefix: &str) -> Result<Plan, CliEr
         gate_attitude_subscribers: n + 1,
         // pointing + the launcher's monitor + recorders
         gate_prediction_subscribers: 2 + cfg.wait_for_recorders,
+        carry: cfg.carry.clone().unwrap_or_default(),
     };
     plan.validate()
         .map_err(|e| CliError::input(format!("config: {e}")))?;
