@@ -21,8 +21,8 @@ use swellcast_csv::is_circular;
 use swellcast_model::carry::CarrySet;
 use swellcast_model::MAX_HORIZONS;
 use swellcast_sea::{
-    heading_prediction_limit, prediction_limit, SeaConfig, SeaError, SeaGenerator, SeaSample,
-    WienerLimit,
+    heading_prediction_limit, joint_prediction_limits, prediction_limit, JointTarget, SeaConfig,
+    SeaError, SeaGenerator, SeaSample, WienerLimit,
 };
 
 /// Score models on a simulated sea (see docs/skill.md).
@@ -84,6 +84,13 @@ pub struct Args {
     /// with `--model joint-oracle` (docs/skill.md, *Carried channels*).
     #[arg(long, value_name = "C=K:G[+K:G…][,…]")]
     pub carry: Option<String>,
+    /// Also score every row against the joint limit: the best linear predictor of the
+    /// channel from every channel's noisy past (`swellcast simulate --joint`), the fair
+    /// yardstick of a model that uses other channels (--carry). Adds `j_ang j_rate
+    /// j_acc` (ratios to it) to the table and `joint_limit`/`joint_ratio` to the JSON;
+    /// ~30 s for a preset. Seas with `[[cross]]` groups are refused.
+    #[arg(long)]
+    pub joint_limit: bool,
     /// Print JSON (one array of rows) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -151,6 +158,7 @@ pub fn run(args: Args) -> CliResult {
         channels: &channels,
         tune: &tune,
         carry: args.carry.as_deref(),
+        joint_limit: args.joint_limit,
     };
     let rows = simulate_and_score(&plan)?;
     if args.json {
@@ -265,6 +273,7 @@ struct Plan<'a> {
     channels: &'a [usize],
     tune: &'a [(String, f64)],
     carry: Option<&'a str>,
+    joint_limit: bool,
 }
 
 fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
@@ -401,6 +410,23 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
         }
     }
 
+    // The joint limits of every scored channel and horizon, from one recursion.
+    let joint = if plan.joint_limit {
+        let targets: Vec<JointTarget> = channels
+            .iter()
+            .flat_map(|&channel| {
+                steps.iter().map(move |&l| JointTarget {
+                    channel,
+                    horizon_s: l as f64 * dt,
+                })
+            })
+            .collect();
+        let lims = joint_prediction_limits(limit_cfg, &targets, None)
+            .map_err(|e| CliError::input(format!("--joint-limit: {e}")))?;
+        Some(lims)
+    } else {
+        None
+    };
     let mut rows = Vec::new();
     for &c in channels {
         let ci = channels.iter().position(|&x| x == c).unwrap_or(0);
@@ -409,8 +435,16 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
                 CliError::runtime(format!("Wiener limit of {} at {h} s: {e}", names[c]))
             })?;
             let limit = [lim.angle_rms, lim.rate_rms, lim.accel_rms];
+            let j = joint
+                .as_ref()
+                .and_then(|l| l.get(ci * horizons.len() + hi))
+                .map(|l| [l.angle_rms, l.rate_rms, l.accel_rms]);
             for (mi, m) in models.iter().enumerate() {
-                rows.push(scores[mi][ci][hi].row(m, &names[c], h, limit));
+                let row = scores[mi][ci][hi].row(m, &names[c], h, limit);
+                rows.push(match j {
+                    Some(j) => row.with_joint(j),
+                    None => row,
+                });
             }
         }
     }
@@ -433,12 +467,21 @@ fn table(rows: &[Row]) -> String {
         "model", "channel", "h_s", "rmse_ang", "rmse_rate", "rmse_acc", "lim_ang", "lim_rate", "lim_acc",
         "r_ang", "r_rate", "r_acc", "cov95", "cov50", "fb"
     );
+    let joint = rows.iter().any(|r| r.joint_ratio.is_some());
+    if joint {
+        s.pop();
+        s += &format!(" {:>6} {:>6} {:>6}\n", "j_ang", "j_rate", "j_acc");
+    }
     for r in rows {
         s += &format!(
-            "{:<12} {:<15} {:>5} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>5.2}\n",
+            "{:<12} {:<15} {:>5} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>5.2}",
             r.model, r.channel, r.horizon_s, r.rmse[0], r.rmse[1], r.rmse[2], r.limit[0], r.limit[1],
             r.limit[2], r.ratio[0], r.ratio[1], r.ratio[2], r.cover95, r.cover50, r.fallback
         );
+        if let Some(j) = r.joint_ratio {
+            s += &format!(" {:>6.3} {:>6.3} {:>6.3}", j[0], j[1], j[2]);
+        }
+        s.push('\n');
     }
     s
 }
@@ -449,37 +492,52 @@ fn table(rows: &[Row]) -> String {
 fn missed_targets(r: &Row) -> String {
     let mut miss = Vec::new();
     if r.horizon_s >= 0.5 - 1e-9 {
-        for (i, (name, max)) in [("angle", 1.15), ("rate", 1.25), ("accel", 1.5)]
-            .iter()
-            .enumerate()
-        {
+        let bounds = [("angle", 1.15), ("rate", 1.25), ("accel", 1.5)];
+        for (i, (name, max)) in bounds.iter().enumerate() {
             // NaN (no derivative truth) is not a miss; a ratio above the bound is.
             if r.ratio[i] > *max {
-                miss.push(*name);
+                miss.push(name.to_string());
+            }
+        }
+        // The same bounds against the joint limit, when it is scored.
+        for (i, (name, max)) in bounds.iter().enumerate() {
+            if r.joint_ratio.is_some_and(|j| j[i] > *max) {
+                miss.push(format!("joint-{name}"));
             }
         }
     }
     if !(0.93..=0.97).contains(&r.cover95) {
-        miss.push("cov95");
+        miss.push("cov95".into());
     }
     if !(0.47..=0.53).contains(&r.cover50) {
-        miss.push("cov50");
+        miss.push("cov50".into());
     }
     miss.join(" ")
 }
 
 fn markdown(sea: &str, seed: u64, duration: f64, rows: &[Row]) -> String {
+    let joint = rows.iter().any(|r| r.joint_ratio.is_some());
     let mut s = format!("\n### {sea} (seed {seed}, {duration} s)\n\n");
-    s += "| model | channel | h (s) | angle / limit | rate / limit | accel / limit | cov95 | cov50 | fallback | missed targets |\n";
-    s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    if joint {
+        s += "| model | channel | h (s) | angle / limit | rate / limit | accel / limit | angle / joint | rate / joint | accel / joint | cov95 | cov50 | fallback | missed targets |\n";
+        s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    } else {
+        s += "| model | channel | h (s) | angle / limit | rate / limit | accel / limit | cov95 | cov50 | fallback | missed targets |\n";
+        s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    }
     for r in rows {
         let miss = if r.model == "direct" {
             missed_targets(r)
         } else {
             String::new()
         };
+        let j = match r.joint_ratio {
+            Some(j) if joint => format!("{:.3} | {:.3} | {:.3} | ", j[0], j[1], j[2]),
+            _ if joint => "| | | ".into(),
+            _ => String::new(),
+        };
         s += &format!(
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {} |\n",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {j}{:.3} | {:.3} | {:.2} | {} |\n",
             r.model,
             r.channel,
             r.horizon_s,

@@ -66,6 +66,8 @@ impl Score {
             cover95: self.in95 as f64 / n,
             cover50: self.in50 as f64 / n,
             fallback: self.fallback as f64 / n,
+            joint_limit: None,
+            joint_ratio: None,
         }
     }
 }
@@ -85,4 +87,23 @@ pub struct Row {
     pub cover95: f64,
     pub cover50: f64,
     pub fallback: f64,
+    /// With `--joint-limit`: the joint limit of angle, rate and acceleration (the best
+    /// linear predictor from every channel's noisy past) and the ratios to it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_limit: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_ratio: Option<[f64; 3]>,
+}
+
+impl Row {
+    /// Adds the joint limit and the ratios to it.
+    pub fn with_joint(mut self, limit: [f64; 3]) -> Self {
+        self.joint_ratio = Some([
+            self.rmse[0] / limit[0],
+            self.rmse[1] / limit[1],
+            self.rmse[2] / limit[2],
+        ]);
+        self.joint_limit = Some(limit);
+        self
+    }
 }
