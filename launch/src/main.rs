@@ -23,7 +23,8 @@ struct Cli {
 enum Command {
     /// Predict angle, rate and acceleration with confidence limits for every sample of a CSV file.
     Predict(cmd::predict::Args),
-    /// Offline order selection (FPE/AIC/BIC) and batch-vs-RLS comparison for a CSV file.
+    /// Offline order selection (FPE/AIC/BIC) and batch-vs-RLS comparison for a CSV file;
+    /// with --carry, the gains of carried channels.
     Fit(cmd::fit::Args),
     /// Simulate a sea with a given correlation (block-Toeplitz / multivariate Levinson).
     Simulate(cmd::simulate::Args),

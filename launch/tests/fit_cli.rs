@@ -230,3 +230,332 @@ fn degenerate_channel_is_reported_and_the_rest_fitted() {
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ---- `swellcast fit --carry`: the gains of carried channels (docs/fit.md, *--carry*) ----
+
+/// The oracle fixture of `--carry`: a simulated moderate sea and numpy's gains on it
+/// (launch/tests/fixtures/carry_gains.py; README.md there).
+fn carry_fixtures() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+fn channel_names(file: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(file).expect("csv");
+    let header = text.lines().next().expect("header");
+    header.split(',').skip(1).map(str::to_string).collect()
+}
+
+/// The line `carry: …` of the text report.
+fn carry_line(text: &str) -> String {
+    let line = text.lines().last().unwrap_or("");
+    line.strip_prefix("carry: ")
+        .unwrap_or_else(|| panic!("last line is not `carry: …`: {text}"))
+        .to_string()
+}
+
+/// A fit's gains by carried channel and carrier, from the JSON report.
+fn gains_of<'a>(report: &'a Value, channel: &str) -> &'a Value {
+    report["fits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["channel"] == channel)
+        .unwrap_or_else(|| panic!("no fit of {channel}: {report}"))
+}
+
+fn rel_close(got: f64, want: f64, tol: f64) -> bool {
+    (got - want).abs() <= tol * want.abs().max(f64::MIN_POSITIVE)
+}
+
+/// On the moderate preset the gains come out near the ones mixed in (common/sea/presets/
+/// moderate.toml: yaw holds 0.05 × roll's latent, def_transverse 0.004 ×, def_mast 0.003
+/// × roll's and 0.5 × def_transverse's, so on the measured def_transverse and roll
+/// def_mast holds 0.5 and 0.003 − 0.5·0.004 = 0.001).
+///
+/// Why an hour and not ten minutes: the latents are narrow-band (roll's 9 s resonance,
+/// the deformations' 9 s swell), so a short record's chance correlation between a
+/// carried channel's own motion and the carrier is large. Measured over seeds 1..10 at
+/// 600 s the gains scattered by up to 23 % (yaw), 32 % (def_transverse), 18 %
+/// (def_mast/def_transverse) and 80 % (def_mast/roll) from the true ones, ~10× their
+/// classical standard errors; over seeds 1..8 at 3600 s by at most 12 %, 10 %, 8 % and
+/// 22 %. So: 3600 s (2 s to simulate in release) and a tolerance of 20 % for the first
+/// three, 35 % for the roll gain of def_mast (0.001, the least determined); a gain off by
+/// 30 % fails the first three. Seed 5 gives 0.0556, 0.00397, 0.538, 0.00101.
+#[test]
+fn carry_gains_on_the_moderate_preset_are_the_mixed_in_ones() {
+    let dir = scratch("carry-moderate");
+    let file = dir.join("x.csv");
+    let out = swellcast(&[
+        "simulate",
+        "--sea",
+        "moderate",
+        "--duration",
+        "3600",
+        "--seed",
+        "5",
+        "--output",
+        file.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pattern = "yaw=roll,def_transverse=roll,def_mast=def_transverse+roll";
+    let report = fit_json(&file, &["--carry", pattern]);
+    let expect = [
+        ("yaw", 0, 0.05, 0.20),
+        ("def_transverse", 0, 0.004, 0.20),
+        ("def_mast", 0, 0.5, 0.20),
+        ("def_mast", 1, 0.001, 0.35),
+    ];
+    for (channel, j, want, tol) in expect {
+        let f = gains_of(&report, channel);
+        let g = f["gains"][j].as_f64().unwrap();
+        assert!(
+            rel_close(g, want, tol),
+            "{channel} on {}: gain {g}, mixed in {want}",
+            f["carriers"][j]
+        );
+        assert!(f["std_err"][j].as_f64().unwrap() > 0.0);
+    }
+    let yaw = gains_of(&report, "yaw");
+    assert_eq!(yaw["heading"], true);
+    assert_eq!(yaw["lag"], 20, "1 s of 0.05 s samples");
+    assert_eq!(yaw["nobs"], 72_000 - 20);
+    assert_eq!(gains_of(&report, "def_mast")["nobs"], 72_000);
+    assert!(gains_of(&report, "def_mast")["lag"].is_null());
+    for f in report["fits"].as_array().unwrap() {
+        let r2 = f["r2"].as_f64().unwrap();
+        assert!(r2 > 0.0 && r2 < 1.0, "{f}");
+    }
+
+    // The text report: one line per carried channel, then the paste line, which the
+    // model crate's parser (what `--carry` of predict and skill uses) reads back.
+    let out = swellcast(&["fit", "--input", file.to_str().unwrap(), "--carry", pattern]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("Δyaw = "), "{text}");
+    assert!(text.contains(" × def_transverse + "), "{text}");
+    assert_eq!(
+        text.lines().filter(|l| l.contains("R^2 = ")).count(),
+        3,
+        "{text}"
+    );
+    let line = carry_line(&text);
+    assert_eq!(line, report["carry"].as_str().unwrap());
+    assert!(line.starts_with("yaw=roll:"), "{line}");
+    let names = channel_names(&file);
+    let circular: Vec<bool> = names
+        .iter()
+        .map(|n| swellcast_csv::is_circular(n))
+        .collect();
+    let set = swellcast_model::carry::CarrySet::parse(&line, &names, &circular)
+        .unwrap_or_else(|e| panic!("`{line}` does not parse: {e}"));
+    assert_eq!(set.carries().len(), 3);
+    for c in set.carries() {
+        let f = gains_of(&report, &names[c.channel]);
+        for (j, &(k, g)) in c.carriers.iter().enumerate() {
+            assert_eq!(f["carriers"][j], names[k].as_str());
+            let full = f["gains"][j].as_f64().unwrap();
+            assert!(rel_close(g, full, 1e-5), "paste line {g} vs {full}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The CLI's gains, standard errors and R² are numpy's on the committed fixture (OLS
+/// with an explicit constant by `lstsq`, standard errors from inv(AᵀA); the CLI centres
+/// and factors by QR). Measured agreement ~1e-11 relative; the tolerance leaves room for
+/// another LAPACK.
+#[test]
+fn carry_json_matches_numpy_on_the_fixture() {
+    let want: Value = serde_json::from_str(
+        &std::fs::read_to_string(carry_fixtures().join("carry-gains.json")).expect("fixture"),
+    )
+    .expect("json");
+    let csv = carry_fixtures().join(want["input"].as_str().unwrap());
+    let pattern = want["pattern"].as_str().unwrap();
+    let got = fit_json(&csv, &["--carry", pattern]);
+    assert_eq!(got["samples"], want["samples"]);
+    let (gf, wf) = (
+        got["fits"].as_array().unwrap(),
+        want["fits"].as_array().unwrap(),
+    );
+    assert_eq!(gf.len(), wf.len());
+    for (g, w) in gf.iter().zip(wf) {
+        let ch = w["channel"].as_str().unwrap();
+        for key in ["channel", "heading", "lag", "carriers", "nobs"] {
+            assert_eq!(g[key], w[key], "{ch}: {key}");
+        }
+        for key in ["gains", "std_err"] {
+            for (a, b) in floats(&g[key]).iter().zip(floats(&w[key])) {
+                assert!(rel_close(*a, b, 1e-9), "{ch}: {key} {a} vs numpy {b}");
+            }
+        }
+        let (a, b) = (g["r2"].as_f64().unwrap(), w["r2"].as_f64().unwrap());
+        assert!(rel_close(a, b, 1e-9), "{ch}: R² {a} vs numpy {b}");
+    }
+}
+
+/// A heading that crosses north gives the gains of the same heading away from it: the
+/// increments are of the unwrapped heading.
+#[test]
+fn carry_of_a_heading_across_north_uses_the_unwrapped_increments() {
+    let dir = scratch("carry-north");
+    let src = carry_fixtures().join("carry-moderate.csv");
+    let text = std::fs::read_to_string(&src).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let yaw = header.split(',').position(|c| c == "yaw").unwrap();
+    let mut shifted = format!("{header}\n");
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(str::to_string).collect();
+        // The fixture's course is 45°: +315° puts it on north, crossing it many times.
+        let z: f64 = fields[yaw].parse().unwrap();
+        fields[yaw] = format!("{}", (z + 315.0).rem_euclid(360.0));
+        shifted.push_str(&fields.join(","));
+        shifted.push('\n');
+    }
+    let north = dir.join("north.csv");
+    std::fs::write(&north, shifted).unwrap();
+    let pattern = "yaw=roll+pitch";
+    let a = fit_json(&src, &["--carry", pattern]);
+    let b = fit_json(&north, &["--carry", pattern]);
+    let (ga, gb) = (
+        floats(&a["fits"][0]["gains"]),
+        floats(&b["fits"][0]["gains"]),
+    );
+    for (x, y) in ga.iter().zip(&gb) {
+        // The wrap loses a few ulps of 360° per sample; far below the standard errors.
+        assert!(rel_close(*y, *x, 1e-6), "across north {y} vs {x}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The paste line is one `swellcast predict --carry` accepts.
+#[test]
+fn carry_line_is_accepted_by_predict() {
+    let dir = scratch("carry-predict");
+    let csv = carry_fixtures().join("carry-moderate.csv");
+    let out = swellcast(&[
+        "fit",
+        "--input",
+        csv.to_str().unwrap(),
+        "--carry",
+        "yaw=roll,def_mast=def_transverse+roll",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = carry_line(&String::from_utf8(out.stdout).unwrap());
+    let pred = dir.join("p.csv");
+    let out = swellcast(&[
+        "predict",
+        "--input",
+        csv.to_str().unwrap(),
+        "--horizon",
+        "0.5",
+        "--output",
+        pred.to_str().unwrap(),
+        "--carry",
+        &line,
+    ]);
+    assert!(
+        out.status.success(),
+        "predict --carry {line}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&pred).unwrap();
+    assert!(text.lines().any(|l| l.contains(",yaw,")), "no yaw rows");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn fit_carry_error(file: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["fit", "--input", file.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let out = swellcast(&args);
+    assert_eq!(out.status.code(), Some(2), "{extra:?}");
+    assert!(out.stdout.is_empty(), "{extra:?}");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+/// Bad patterns and options exit 2 with one line naming `--carry`; the order-selection
+/// options are refused beside it (by clap, which names both).
+#[test]
+fn carry_errors_exit_2_and_name_the_option() {
+    let csv = carry_fixtures().join("carry-moderate.csv");
+    for (pattern, says) in [
+        ("roll=yaw", "`yaw` is a heading and cannot carry"),
+        ("roll=bogus", "no channel `bogus`"),
+        ("roll=roll", "cannot carry itself"),
+        ("roll=pitch,pitch=roll", "cycle"),
+        ("roll=pitch,roll=def_bow", "carried twice"),
+        ("roll=pitch:0.5", "gives a gain"),
+    ] {
+        let err = fit_carry_error(&csv, &["--carry", pattern]);
+        assert_eq!(err.lines().count(), 1, "{pattern}: {err}");
+        assert!(err.contains("--carry: "), "{pattern}: {err}");
+        assert!(err.contains(says), "{pattern}: {err}");
+    }
+    for (opt, value) in [
+        ("--max-order", "12"),
+        ("--diff", "3"),
+        ("--ma-order", "2"),
+        ("--criterion", "fpe"),
+    ] {
+        let err = fit_carry_error(&csv, &["--carry", "yaw=roll", opt, value]);
+        assert!(err.contains("--carry") && err.contains(opt), "{opt}: {err}");
+    }
+}
+
+/// Data that cannot give a gain: too few rows, a constant carrier, a constant target.
+#[test]
+fn carry_on_degenerate_data_exits_2() {
+    let dir = scratch("carry-degenerate");
+    let write = |name: &str, rows: usize| {
+        let mut s = String::from("t,a,b,c,yaw\n");
+        for i in 0..rows {
+            let x = i as f64;
+            s.push_str(&format!(
+                "{},{},{},0.1,{}\n",
+                x * 0.05,
+                (x * 0.37).sin(),
+                (x * 0.11).cos(),
+                (45.0 + (x * 0.2).sin()).rem_euclid(360.0)
+            ));
+        }
+        let file = dir.join(name);
+        std::fs::write(&file, s).unwrap();
+        file
+    };
+    let (short, long) = (write("short.csv", 15), write("long.csv", 200));
+    for (file, pattern, says) in [
+        // 10 rows per parameter: one gain and the mean need 20.
+        (&short, "a=b", "15 rows, need at least 20"),
+        (&long, "yaw=a", ""),
+        (
+            &short,
+            "yaw=a",
+            "0 rows (increments over 20 samples), need at least 20",
+        ),
+        (&long, "a=b+c", "singular: `c` is constant"),
+        (&long, "c=a", "`c` is constant"),
+    ] {
+        if says.is_empty() {
+            // The control: the same file and channels fit.
+            assert_eq!(
+                fit_json(file, &["--carry", pattern])["fits"][0]["nobs"],
+                180
+            );
+            continue;
+        }
+        let err = fit_carry_error(file, &["--carry", pattern]);
+        assert_eq!(err.lines().count(), 1, "{pattern}: {err}");
+        assert!(err.contains("--carry: "), "{pattern}: {err}");
+        assert!(err.contains(says), "{pattern}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

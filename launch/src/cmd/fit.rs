@@ -7,8 +7,13 @@
 //! The file is read whole (this is an offline command; memory is 16 bytes per sample and
 //! channel). Any bad line ends the command with exit 2 and a `FILE:LINE: message` error:
 //! an order selection on silently patched data would be worse than none.
+//!
+//! With `--carry PATTERN` the command estimates instead the fixed gains of carried
+//! channels on their carriers ([`carry`], docs/fit.md, *--carry*): the same file, read
+//! the same way, a different question, so the order-selection options are refused with it.
 
 mod analysis;
+mod carry;
 mod render;
 
 use crate::error::{CliError, CliResult};
@@ -36,6 +41,28 @@ pub struct Args {
     /// Criterion that chooses M: fpe (the paper's), aic or bic.
     #[arg(long, default_value = "fpe", value_parser = parse_criterion)]
     pub criterion: Criterion,
+    /// Estimate the gains of carried channels instead of selecting orders, e.g.
+    /// `yaw=roll,def_mast=def_transverse+roll`.
+    ///
+    /// A carried channel holds a fixed share of other channels' motion (the yaw holds a
+    /// share of the roll, def_mast about half of def_transverse). PATTERN names each
+    /// carried channel and its carriers (level channels, not headings), without gains:
+    /// `CHANNEL=CARRIER[+CARRIER…][,CHANNEL=…]`. Each carried channel is regressed on its
+    /// carriers by least squares with a constant over the whole file; a heading (yaw,
+    /// heading), whose level wanders, on its increments over 1 s against the carriers'
+    /// increments over the same span. Printed per channel: the gains, their standard
+    /// errors, R² and the rows used; then a line `carry: …` with the gains in the form
+    /// `--carry` of `swellcast predict` and `swellcast skill` takes.
+    ///
+    /// The gains are a property of the ship and its mounting, not of the sea: fit them
+    /// once on a recording of normal operation and hold them fixed. Not with
+    /// --max-order, --diff, --ma-order or --criterion (they belong to the order selection).
+    #[arg(
+        long,
+        value_name = "PATTERN",
+        conflicts_with_all = ["max_order", "diff", "ma_order", "criterion"]
+    )]
+    pub carry: Option<String>,
     /// Print one JSON document instead of the text report.
     #[arg(long)]
     pub json: bool,
@@ -105,6 +132,18 @@ fn read_series(path: &std::path::Path) -> Result<Series, CliError> {
     })
 }
 
+/// The number of samples per channel and the sampling interval, which needs two samples.
+fn samples_and_dt(series: &Series, path: &std::path::Path) -> Result<(usize, f64), CliError> {
+    let samples = series.raw.first().map_or(0, Vec::len);
+    match series.dt {
+        Some(dt) => Ok((samples, dt)),
+        None => Err(CliError::input(format!(
+            "{}: needs at least two samples to infer Δt, has {samples}",
+            path.display()
+        ))),
+    }
+}
+
 fn validate(args: &Args) -> Result<(), CliError> {
     if !(1..=MAX_AR_ORDER).contains(&args.max_order) {
         return Err(CliError::input(format!(
@@ -131,15 +170,12 @@ fn validate(args: &Args) -> Result<(), CliError> {
 }
 
 pub fn run(args: Args) -> CliResult {
+    if let Some(pattern) = &args.carry {
+        return carry::run(&args.input, pattern, args.json);
+    }
     validate(&args)?;
     let series = read_series(&args.input)?;
-    let samples = series.raw.first().map_or(0, Vec::len);
-    let Some(dt) = series.dt else {
-        return Err(CliError::input(format!(
-            "{}: needs at least two samples to infer Δt, has {samples}",
-            args.input.display()
-        )));
-    };
+    let (samples, dt) = samples_and_dt(&series, &args.input)?;
     let opts = FitOptions {
         max_order: args.max_order,
         diff: args.diff,
