@@ -47,5 +47,5 @@ pub use psi::{forecast_variance, psi_weights};
 pub use quantile::{normal_quantile, two_sided_z, Z50, Z95};
 pub use reliability::{reliable_horizon_s, DEFAULT_TOLERANCE_DEG};
 pub use rls::{ArRls, RlsEvent, P0_RELATIVE};
-pub use spec::{ModelKind, ModelSpec, DEFAULT_WARMUP_S, MAX_DIFF, MAX_WARMUP_S};
 pub use ship::ShipModel;
+pub use spec::{ModelKind, ModelSpec, DEFAULT_WARMUP_S, MAX_DIFF, MAX_WARMUP_S};

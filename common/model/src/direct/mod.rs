@@ -29,8 +29,8 @@
 pub mod channel;
 pub mod coarsen;
 pub mod dispatch;
-pub(crate) mod ewma;
 pub mod estimator;
+pub(crate) mod ewma;
 pub mod family;
 pub mod forecast;
 pub mod params;
