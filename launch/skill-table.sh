@@ -2,7 +2,11 @@
 # Regenerates docs/skill-table.md: `swellcast skill` on every preset and on the seas in
 # launch/skill-seas/ (seas the default model was not tuned on), paper baseline and the
 # direct (default) model and the oracle (the sea's own Wiener predictor), 0.25/0.5/1.0 s.
-# About 6 minutes on 2 cores.
+# The direct model carries the channels the sea couples, with the gains a ship would fit
+# (launch/carry-gains.sh: `swellcast fit --carry` on an hour of the sea with another
+# seed), as the pipeline's default config does; every row is also scored against the
+# joint limit (`--joint-limit`) and beside the joint oracle. CARRY=none: no carried
+# channels, own limits only (the table before session 24). About 20 minutes on 2 cores.
 #
 #   launch/skill-table.sh            # writes docs/skill-table.md
 #   DURATION=600 launch/skill-table.sh /tmp/quick.md
@@ -34,9 +38,30 @@ trap 'rm -f "$tmp"' EXIT
   echo "rows are the sea's own Wiener predictor on the same samples (it knows the sea): the"
   echo "yardstick's check, near 1 but for the sampling error of the window."
   echo "See docs/skill.md for the method."
+  if [[ "${CARRY:-}" != none ]]; then
+    echo
+    echo "The direct model carries the channels each sea couples (\`--carry\`, the gains fitted by"
+    echo "\`swellcast fit --carry\` on an hour of the sea simulated with seed 1001,"
+    echo "launch/carry-gains.sh; the carry is given under each sea's heading), and every row is"
+    echo "also scored against the **joint** limit (\`--joint-limit\`: the best linear predictor"
+    echo "from every channel's noisy past, the fair yardstick of a model that uses other"
+    echo "channels); *joint-…* in the missed targets are the same targets against it. The"
+    echo "joint-oracle rows are the joint limit's own predictor on the same samples."
+  fi
   for sea in calm moderate rough launch/skill-seas/*.toml; do
+    extra=()
+    if [[ "${CARRY:-}" != none ]]; then
+      carry=$(launch/carry-gains.sh "$sea" "$bin")
+      extra=(--joint-limit --model direct,oracle,joint-oracle)
+      if [[ -n "$carry" ]]; then extra+=(--carry "$carry"); fi
+    fi
     "$bin" skill --sea "$sea" --duration "$duration" --skip "$skip" --seed "$seed" \
-      --horizon 0.25,0.5,1.0 --markdown
+      --horizon 0.25,0.5,1.0 --markdown "${extra[@]}" |
+      if [[ -n "${carry:-}" ]]; then
+        awk -v c="$carry" '{ print } /^### / && !done { print ""; print "carry: `" c "`"; done = 1 }'
+      else
+        cat
+      fi
   done
 } >"$tmp"
 mv "$tmp" "$out"
