@@ -243,10 +243,115 @@ fn bad_files_name_file_and_line_exit_2_and_write_nothing() {
     }
 }
 
+/// `--carry`: the carried heading's rows are its residual's prediction plus the gain ×
+/// the roll's, as `ShipModel` computes them (bit for bit); the roll's rows are the
+/// uncarried model's; and the carried heading, which holds 0.3 × the roll, is predicted
+/// better than without the carry.
+#[test]
+fn a_carried_channel_is_predicted_with_its_carrier() {
+    let d = dir("carry");
+    let (input, plain, carried) = (d.join("in.csv"), d.join("plain.csv"), d.join("carried.csv"));
+    let n = 4000;
+    let mut s = String::from("t,roll,heading\n");
+    for k in 0..n {
+        let h = (heading(k) + 0.3 * roll(k)).rem_euclid(360.0);
+        s += &format!("{},{},{}\n", k as f64 * DT, roll(k), h);
+    }
+    std::fs::write(&input, s).unwrap();
+    let horizon = ["--horizon", "1.0"];
+    let r = run_predict(&input, &plain, &horizon);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let mut extra = horizon.to_vec();
+    extra.extend(["--carry", "heading=roll:0.3"]);
+    let r = run_predict(&input, &carried, &extra);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let read = |p: &Path| -> Vec<(f64, String, f64)> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (
+                    f[0].parse().unwrap(),
+                    f[1].to_string(),
+                    f[3].parse().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let (p, c) = (read(&plain), read(&carried));
+    let roll_rows = |v: &[(f64, String, f64)]| -> Vec<(f64, f64)> {
+        v.iter()
+            .filter(|r| r.1 == "roll")
+            .map(|r| (r.0, r.2))
+            .collect()
+    };
+    assert_eq!(roll_rows(&p), roll_rows(&c), "the carrier is not changed");
+    // The library's ShipModel with the same carry, bit for bit.
+    let names = vec!["roll".to_string(), "heading".to_string()];
+    let carry = swellcast_model::carry::CarrySet::parse("heading=roll:0.3", &names, &[false, true])
+        .unwrap();
+    let specs = [
+        ModelSpec::for_kind(swellcast_model::ModelKind::Direct, DT, false),
+        ModelSpec::for_kind(swellcast_model::ModelKind::Direct, DT, true),
+    ];
+    let mut ship = swellcast_model::ShipModel::new(&specs, &[1.0], carry).unwrap();
+    let mut want = Vec::new();
+    let (mut se_p, mut se_c, mut m) = (0.0, 0.0, 0);
+    for k in 0..n {
+        let h = (heading(k) + 0.3 * roll(k)).rem_euclid(360.0);
+        ship.step(&[roll(k), h]);
+        if ship.is_warm(1) {
+            want.push((k as f64 * DT, ship.predictions(1)[0].angle));
+        }
+    }
+    let heading_rows: Vec<(f64, f64)> = c
+        .iter()
+        .filter(|r| r.1 == "heading")
+        .map(|r| (r.0, r.2))
+        .collect();
+    assert_eq!(heading_rows.len(), want.len());
+    for (got, w) in heading_rows.iter().zip(&want) {
+        assert_eq!(got.0, w.0);
+        assert_eq!(format!("{}", got.1), format!("{}", w.1), "at t {}", w.0);
+    }
+    // Scored over the last 2000 samples at 1.0 s (20 samples ahead).
+    let truth = |t: f64| {
+        let k = (t / DT).round() as usize + 20;
+        (k < n).then(|| (heading(k) + 0.3 * roll(k)).rem_euclid(360.0))
+    };
+    let err = |a: f64, b: f64| ((a - b + 540.0).rem_euclid(360.0) - 180.0).powi(2);
+    let plain_heading: std::collections::HashMap<u64, f64> = p
+        .iter()
+        .filter(|r| r.1 == "heading")
+        .map(|r| ((r.0 / DT).round() as u64, r.2))
+        .collect();
+    for (t, a) in heading_rows
+        .iter()
+        .filter(|r| r.0 >= (n - 2000) as f64 * DT)
+    {
+        if let (Some(y), Some(b)) = (truth(*t), plain_heading.get(&((t / DT).round() as u64))) {
+            se_c += err(*a, y);
+            se_p += err(*b, y);
+            m += 1;
+        }
+    }
+    assert!(m > 1900);
+    assert!(se_c < 0.9 * se_p, "carried {se_c} vs plain {se_p}");
+}
+
 #[test]
 fn bad_option_values_are_one_line_errors_with_exit_2() {
     let good = with_bad_line(100, 0, "");
-    let cases: [(&str, &[&str], &str); 9] = [
+    let cases: [(&str, &[&str], &str); 12] = [
+        ("carry_name", &["--carry", "heading=rol:0.1"], "--carry"),
+        ("carry_heading", &["--carry", "roll=heading:0.1"], "--carry"),
+        (
+            "carry_paper",
+            &["--carry", "heading=roll:0.1", "--model", "paper"],
+            "--carry",
+        ),
         ("model", &["--model", "nonsense"], "--model"),
         ("diff_range", &["--diff", "4"], "--diff"),
         ("diff_text", &["--diff", "x"], "--diff"),

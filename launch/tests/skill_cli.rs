@@ -481,3 +481,63 @@ fn the_joint_oracle_scores_the_joint_limit() {
         }
     }
 }
+
+/// The carry of the pipeline's default config (launch/config/simulator.toml): the gains
+/// `swellcast fit --carry` found on an hour of the moderate preset with another seed.
+fn shipped_carry() -> String {
+    let cfg = include_str!("../config/simulator.toml");
+    let line = cfg
+        .lines()
+        .find(|l| l.starts_with("carry = "))
+        .expect("the default config carries channels");
+    line.trim_start_matches("carry = ")
+        .trim_matches('"')
+        .to_string()
+}
+
+/// Carried channels (`--carry`, the default config's gains) on a sea they were not fitted
+/// on (seed 1; they were fitted on seed 1001): every row meets the targets against the own
+/// limit and against the joint limit, and the carried yaw and deformations are well below
+/// their uncarried errors. Measured (300 s scored): angle over the joint limit 0.995–1.042
+/// at 0.5/1.0 s; over the uncarried model's error yaw 0.863/0.836, def_transverse
+/// 0.955/0.932, def_mast 0.932/0.917. (Seed 3's window has def_mast's cov50 at 0.536,
+/// the uncarried model's 0.516; at 900 s 0.509.)
+#[test]
+fn carried_channels_are_near_the_joint_limit_and_calibrated() {
+    let carry = shipped_carry();
+    let chans = "pitch,yaw,def_transverse,def_mast";
+    let common = [
+        "--sea",
+        "moderate",
+        "--duration",
+        "600",
+        "--skip",
+        "300",
+        "--seed",
+        "1",
+        "--horizon",
+        "0.5,1.0",
+        "--channel",
+        chans,
+        "--model",
+        "direct",
+    ];
+    let mut args = common.to_vec();
+    args.extend(["--carry", carry.as_str(), "--joint-limit"]);
+    let carried = skill(&args);
+    meets_targets(&carried);
+    let plain = skill(&common);
+    for (c, p) in rows(&carried, "direct").iter().zip(rows(&plain, "direct")) {
+        let what = format!("{} at {} s", c["channel"], c["horizon_s"]);
+        let j = num(c, "joint_ratio", Some(0));
+        assert!(j <= 1.15, "{what}: angle/joint limit {j}");
+        assert!(j >= 0.9, "{what}: below the joint limit: {j}");
+        let gain = num(c, "rmse", Some(0)) / num(p, "rmse", Some(0));
+        if c["channel"] == "pitch" {
+            assert_eq!(gain, 1.0, "{what}: an uncarried channel is the same model");
+        } else {
+            let most = if c["channel"] == "yaw" { 0.92 } else { 0.98 };
+            assert!(gain < most, "{what}: carried over plain {gain}");
+        }
+    }
+}

@@ -303,6 +303,42 @@ mod tests {
             .channels
             .iter()
             .all(|c| c.model.kind == ModelChoice::Direct));
+        // the simulator's carried channels: yaw on roll, the deformations on their carriers
+        let carry = plan.carry_set().expect("valid carry");
+        let carried: Vec<&str> = carry
+            .carries()
+            .iter()
+            .map(|k| plan.channels[k.channel].name.as_str())
+            .collect();
+        assert_eq!(carried, ["yaw", "def_bow", "def_transverse", "def_mast"]);
+    }
+
+    #[test]
+    fn carried_channels_are_checked_against_the_channels_and_the_model() {
+        let plan = |text: &str| {
+            let cfg = RunConfig::parse(text, "x.toml")?;
+            resolve(&cfg, Path::new("."), "t_")
+        };
+        let sim = "[source]\nkind = \"simulator\"\n";
+        let p = plan(&format!("carry = \"yaw=roll:0.05\"\n{sim}")).expect("valid");
+        assert_eq!(p.carry, "yaw=roll:0.05");
+        for (bad, says) in [
+            ("carry = \"yaw=rol:0.05\"\n", "no channel `rol`"),
+            ("carry = \"roll=yaw:0.05\"\n", "is a heading"),
+            ("carry = \"yaw=roll\"\n", "has no gain"),
+        ] {
+            let e = plan(&format!("{bad}{sim}")).expect_err(bad);
+            assert_eq!(e.exit_code(), 2, "{bad}");
+            assert!(
+                e.to_string().contains("carry: ") && e.to_string().contains(says),
+                "{e}"
+            );
+        }
+        let e = plan(&format!(
+            "carry = \"yaw=roll:0.05\"\n{sim}[model]\nkind = \"paper\"\n"
+        ))
+        .expect_err("paper");
+        assert!(e.to_string().contains("needs the direct model"), "{e}");
     }
 
     #[test]
