@@ -236,6 +236,65 @@ fn sea_report() {
 
 criterion_group!(benches, bench);
 
+/// A carried channel's extra cost (`swellcast_model::carry`): the moderate sea's roll and
+/// yaw as one `ShipModel`, with the yaw carried by the roll (`yaw=roll:0.05`) and without,
+/// best of 3 runs of 200 000 samples after a 4000-sample warm-up, 10 horizons; and the
+/// combiner alone (its step on fixed paths: the scoring of 64 origins, the stencils and
+/// the limits), the same way.
+fn carry_report() {
+    use swellcast_model::carry::{CarrySet, Combiner, Part};
+    use swellcast_model::ShipModel;
+    let n = 200_000usize;
+    let warm = 4000usize;
+    let (roll, yaw) = simulated_sea(n + warm);
+    let names = ["roll".to_string(), "yaw".to_string()];
+    let specs = [
+        DirectSpec::default_for_horizons(DT, false, &H10),
+        DirectSpec::default_for_horizons(DT, true, &H10),
+    ];
+    let mut best = [f64::MAX; 3];
+    for _ in 0..3 {
+        for (slot, text) in [(0, ""), (1, "yaw=roll:0.05")] {
+            let carry = CarrySet::parse(text, &names, &[false, true]).expect("carry");
+            let mut ship = ShipModel::direct(&specs, &H10, carry).expect("ship");
+            for k in 0..warm {
+                ship.step(&[roll[k], yaw[k]]);
+            }
+            let t = Instant::now();
+            for k in warm..warm + n {
+                ship.step(black_box(&[roll[k], yaw[k]]));
+                black_box(ship.predictions(1)[0].angle);
+            }
+            best[slot] = best[slot].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
+        }
+        let carry = CarrySet::parse("yaw=roll:0.05", &names, &[false, true]).expect("carry");
+        let mut c = Combiner::new(&specs[1], &carry.carries()[0], &H10).expect("combiner");
+        let path: Vec<f64> = (0..=specs[1].steps).map(|m| 0.01 * m as f64).collect();
+        let part = Part {
+            path: &path,
+            flags: 0,
+        };
+        for &z in &yaw[..warm] {
+            c.step(z, Some(part), &[Some(part)]);
+        }
+        let t = Instant::now();
+        for &z in &yaw[warm..] {
+            black_box(c.step(black_box(z), Some(part), &[Some(part)])[0].angle);
+        }
+        best[2] = best[2].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    }
+    println!(
+        "carry report (moderate sea, seed 1, {n} samples, best of 3, 10 horizons): roll and \
+         yaw {:.0} ns/sample, with the yaw carried {:.0} ns ({:.2}×, {:+.0} ns); the combiner \
+         alone {:.0} ns/sample",
+        best[0],
+        best[1],
+        best[1] / best[0],
+        best[1] - best[0],
+        best[2]
+    );
+}
+
 /// Start-up: the first channel of each kind in a process computes the family bank's
 /// correlation tables (cached for the process); a pipeline's services all do this at
 /// once and must pass their start gate. Measured before anything else warms the cache.
@@ -328,5 +387,6 @@ fn main() {
     Criterion::default().configure_from_args().final_summary();
     ratio_report();
     sea_report();
+    carry_report();
     worst_step_report();
 }
