@@ -111,18 +111,26 @@ fn realtime_run(s: &Scratch, prefix: &str) -> Proc {
     let csv = s.path("long.csv");
     write_ship_csv(&csv, 20 * 600, 4, ["pitch", "roll", "yaw"]);
     let cfg = s.path("rt.toml");
-    write_replay_config(&cfg, &csv, "4.0", 0, Model::Default); // 80 Hz, real-time flow
+    // 80 Hz, real-time flow; the roll carried by the pitch and carrying the yaw
+    write_replay_config(&cfg, &csv, "4.0", 0, Model::Carried);
     let mut run = swellcast();
     run.args(["run", "--json", "--prefix", prefix, "--config"])
         .arg(&cfg);
     Proc::spawn(run, "run", &s.path("run.log"))
 }
 
-/// Channel 1's prediction qualities among the prediction sets waiting.
+/// Channel 1's prediction qualities among the prediction sets waiting (and channel 2's,
+/// the yaw that channel 1 carries, with its first horizon's angle).
 fn qualities(inlet: &Inlet<PredictionSet>, into: &mut Vec<u32>) {
+    let mut yaw = Vec::new();
+    qualities_and_yaw(inlet, into, &mut yaw);
+}
+
+fn qualities_and_yaw(inlet: &Inlet<PredictionSet>, into: &mut Vec<u32>, yaw: &mut Vec<(u32, f64)>) {
     while let Ok(Some(p)) = inlet.receive() {
         if !p.is_end_of_stream() {
             into.push(p.channels[1].quality);
+            yaw.push((p.channels[2].quality, p.channels[2].horizons[0].angle));
         }
     }
 }
@@ -130,6 +138,8 @@ fn qualities(inlet: &Inlet<PredictionSet>, into: &mut Vec<u32>) {
 /// The supervisor restarts a killed estimator, and while the new one warms up (the
 /// direct model's first 30 s of stream) the predictor forecasts its channel with the
 /// killed one's last settled parameters (flagged stale), never from a warming-up model.
+/// The killed estimator's channel (the roll) is carried and carries the yaw: the yaw,
+/// whose own estimator runs on, is predicted throughout, never warming up.
 #[test]
 fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
     let s = Scratch::new("restart");
@@ -142,10 +152,11 @@ fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
         Inlet::<PredictionSet>::create(&node, PREDICTIONS, &OUTPUT_QOS, Flow::Realtime)
             .expect("predictions");
     let mut est: Option<Heartbeat> = None;
-    // past the direct model's 30 s warm-up (600 frames), so its parameters are settled
+    // past the direct model's 30 s warm-up (600 frames), so its parameters are settled,
+    // and the carried channels' (~3 s more for the roll, ~3 s more for the yaw it carries)
     wait_until("estimator 1 settled", Duration::from_secs(30), || {
         beats.latest(Role::Estimator, 1, &mut est);
-        est.is_some_and(|h| h.published > 700)
+        est.is_some_and(|h| h.published > 900)
     });
     let mut before = Vec::new();
     qualities(&predictions, &mut before);
@@ -156,14 +167,27 @@ fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
     }
     let mut again: Option<Heartbeat> = None;
     let mut during = Vec::new();
+    let mut yaw = Vec::new();
     wait_until(
         "a restarted estimator 1 publishing",
         Duration::from_secs(20),
         || {
-            qualities(&predictions, &mut during);
+            qualities_and_yaw(&predictions, &mut during, &mut yaw);
             beats.latest(Role::Estimator, 1, &mut again);
             again.is_some_and(|h| h.pid != first.pid && h.generation >= 1 && h.published > 300)
         },
+    );
+    assert!(
+        yaw.len() > 300,
+        "yaw predictions during the restart: {}",
+        yaw.len()
+    );
+    assert!(
+        yaw.iter()
+            .all(|(q, a)| q & quality::WARMING_UP == 0 && (0.0..360.0).contains(a)),
+        "the carried yaw during its carrier's restart: {:?}",
+        yaw.iter()
+            .find(|(q, a)| q & quality::WARMING_UP != 0 || !(0.0..360.0).contains(a))
     );
     assert!(
         during.iter().all(|q| q & quality::WARMING_UP == 0),
