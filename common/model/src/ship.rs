@@ -142,13 +142,7 @@ impl ShipModel {
             let mut parts: [Option<Part<'_>>; MAX_CARRIERS] = [None; MAX_CARRIERS];
             for (p, &(j, _)) in parts.iter_mut().zip(&k.carriers) {
                 *p = match &self.carried[j] {
-                    Some(cj) => {
-                        let flags = cj.combiner.predictions().first().map_or(0, |q| q.flags);
-                        (flags & DirectFlags::REJECTED == 0).then(|| Part {
-                            path: cj.combiner.path(),
-                            flags,
-                        })
-                    }
+                    Some(cj) => cj.combiner.part(),
                     None => self.models[j]
                         .direct_path()
                         .map(|(path, flags)| Part { path, flags }),

@@ -307,7 +307,12 @@ fn simulate_and_score(plan: &Plan) -> Result<Vec<Row>, CliError> {
     let mut source = Source::new(gen, second, &circular);
     // The direct model of every channel as one ship when channels are carried.
     let mut ship = match plan.carry {
-        Some(text) if models.contains(&"direct") => {
+        Some(_) if !models.contains(&"direct") => {
+            return Err(CliError::input(
+                "--carry: carries the direct model's channels, and --model has no `direct`",
+            ))
+        }
+        Some(text) => {
             let carry = CarrySet::parse(text, &names, &circular)
                 .map_err(|e| CliError::input(format!("--carry: {e}")))?;
             Some(runner::carried_ship(dt, &circular, horizons, tune, carry)?)

@@ -90,15 +90,17 @@ impl DirectChannel {
     }
 }
 
-/// Writes a carried channel's combined predictions over its residual's in `w` (the
-/// parameters' quality bits stay the residual's: the combiner's own WARMING_UP is added).
-pub fn write_combined(preds: &[DirectPrediction], z: f64, w: &mut ChannelForecast) {
+/// Writes a carried channel's combined predictions over its residual's in `w`: its
+/// one-step sd `sd1` as `sigma_a`, and WARMING_UP as the combined predictions say (as
+/// `ShipModel::is_warm` offline), the residual parameters' other quality bits kept.
+pub fn write_combined(preds: &[DirectPrediction], sd1: f64, z: f64, w: &mut ChannelForecast) {
     let Some(first) = preds.first() else {
         return;
     };
     w.z = z;
-    w.sigma_a = first.sd;
+    w.sigma_a = sd1;
     w.reliable_s = first.reliable_s;
+    w.quality &= !quality::WARMING_UP;
     if first.flags & DirectFlags::WARMING_UP != 0 {
         w.quality |= quality::WARMING_UP;
     }

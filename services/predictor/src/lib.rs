@@ -16,7 +16,6 @@ pub mod timing;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 use swellcast_model::carry::{CarrySet, Combiner, Part, MAX_CARRIERS};
-use swellcast_model::direct::DirectFlags;
 use swellcast_service_kit::direct::direct_spec_for;
 use swellcast_service_kit::model::{params_from_wire, spec_for};
 use swellcast_wire::plan::ModelChoice;
@@ -109,6 +108,16 @@ impl Predictor {
             plan.channels.iter().map(|_| None).collect();
         for k in carry.carries() {
             let spec = direct_spec_for(&plan.channels[k.channel], plan.dt, &plan.horizons)?;
+            for &(j, _) in &k.carriers {
+                let sj = direct_spec_for(&plan.channels[j], plan.dt, &plan.horizons)?;
+                if sj.steps != spec.steps {
+                    return Err(format!(
+                        "carry: `{}` predicts {} steps, the channel it carries {}",
+                        plan.channels[j].name, sj.steps, spec.steps
+                    )
+                    .into());
+                }
+            }
             combiners[k.channel] = Some(Box::new(Combiner::new(&spec, k, &plan.horizons)?));
         }
         let order = if carry.is_empty() {
@@ -238,7 +247,7 @@ impl Predictor {
             if self.channels[c].predict(need, x, w) != 0 {
                 self.counters.stale += 1;
             }
-            self.combine(c, z, &mut out.channels[c]);
+            self.combine(c, z, out);
             if !z.is_finite() {
                 out.channels[c].quality |= quality::INVALID_SAMPLE;
             }
@@ -255,19 +264,20 @@ impl Predictor {
 
     /// A carried channel's predictions: its residual's (just forecast into `w`) plus its
     /// carriers' (forecast before it), from its combiner.
-    fn combine(&mut self, c: usize, z: f64, w: &mut swellcast_wire::ChannelForecast) {
+    /// The carriers' parameter quality (stale or missing parameters, an invalid sample)
+    /// is the carried channel's too: its prediction is made of theirs.
+    fn combine(&mut self, c: usize, z: f64, out: &mut PredictionSet) {
         let (Some(mut comb), Some(k)) = (self.combiners[c].take(), self.carry.of(c)) else {
             return;
         };
+        let inherited = k.carriers.iter().fold(0, |q, &(j, _)| {
+            q | out.channels[j].quality
+                & (quality::STALE_PARAMS | quality::NO_PARAMS | quality::INVALID_SAMPLE)
+        });
+        let w = &mut out.channels[c];
         let part_of = |j: usize| -> Option<Part<'_>> {
             match (&self.combiners[j], &self.channels[j]) {
-                (Some(cj), _) => {
-                    let flags = cj.predictions().first().map_or(0, |q| q.flags);
-                    (flags & DirectFlags::REJECTED == 0).then(|| Part {
-                        path: cj.path(),
-                        flags,
-                    })
-                }
+                (Some(cj), _) => cj.part(),
                 (None, ChannelPredictor::Direct(d)) => d.part(),
                 (None, ChannelPredictor::Paper(_)) => None,
             }
@@ -280,8 +290,9 @@ impl Predictor {
         for (p, &(j, _)) in parts.iter_mut().zip(&k.carriers) {
             *p = part_of(j);
         }
-        let preds = comb.step(z, residual, &parts[..k.carriers.len()]);
-        direct::write_combined(preds, z, w);
+        comb.step(z, residual, &parts[..k.carriers.len()]);
+        direct::write_combined(comb.predictions(), comb.sd1(), z, w);
+        w.quality |= inherited;
         self.combiners[c] = Some(comb);
     }
 }

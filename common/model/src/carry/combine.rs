@@ -7,13 +7,18 @@
 //! quadrature left def_mast's 50 % limits covering 53–58 % (docs/research/cross-channel).
 //! So the combiner keeps every origin's combined path, scores it against the carried
 //! channel's own samples as they arrive, and publishes the sd of those errors less the
-//! target's sensor noise, exactly as the direct estimator does for one channel
-//! (`DirectEstimator::publish_sd`): a 20 s mean of out-of-sample errors.
+//! target's sensor noise, as the direct estimator does for one channel
+//! (`DirectEstimator::publish_sd`: a 20 s mean of out-of-sample squared errors, the same
+//! noise estimate and the same derivative stencils). Three differences: an origin's
+//! errors enter the mean when its last step has arrived (up to `steps` samples later than
+//! the estimator's per-step scoring); a missing sample of the channel drops the origins in
+//! flight rather than skipping that sample; and there is one mean for the model and its
+//! fallback, where the estimator keeps the hold's errors apart.
 //!
 //! Allocation-free per sample: every buffer is sized at construction.
 
-use crate::direct::ewma::{clean_sd, Ewma};
-use crate::direct::forecast::{reliable_horizon, Z50, Z95};
+use crate::direct::ewma::{clean_sd, Ewma, NoiseEstimate};
+use crate::direct::forecast::{reliable_horizon, reported_steps, Z50, Z95};
 use crate::direct::stencil::{self, Stencils};
 use crate::direct::unwrap::{wrap_360, Unwrapper};
 use crate::direct::{
@@ -23,6 +28,12 @@ use crate::direct::{
 use super::{Carry, MAX_CARRIERS};
 
 const RING: usize = MAX_STEPS + 1;
+
+/// A carried channel is flagged WARMING_UP until this many seconds of origins, made
+/// since its parts were all warm, have been scored at every step: one origin's errors
+/// are no limit (measured: the first published sd at 1.0 s was 5× the steady one), and
+/// the direct estimator has ~7 s of scored origins when its own flag clears.
+const MIN_SCORED_S: f64 = 10.0;
 
 /// The flags a carried channel's predictions inherit from its parts.
 const INHERITED: u32 = DirectFlags::WARMING_UP | DirectFlags::RESET | DirectFlags::FALLBACK;
@@ -60,13 +71,16 @@ pub struct Combiner {
     var: [Ewma; MAX_STEPS],
     rate: [Ewma; MAX_STEPS],
     accel: [Ewma; MAX_STEPS],
-    noise: Ewma,
-    d3: [f64; 4],
-    d3_seen: usize,
+    noise: NoiseEstimate,
     path: [f64; RING],
+    /// Step 1's sd (the one-sample-ahead error, the wire's `sigma_a`).
+    sd1: f64,
     t: u64,
-    /// First origin scored since the parts were last warm (None while warming up).
+    /// First origin scored since the parts were last warm (None while warming up), and
+    /// how many origins since then have been scored at every step.
     scoring_from: Option<u64>,
+    scored: u64,
+    min_scored: u64,
     reported: [usize; MAX_REPORTED],
     horizons: [f64; MAX_REPORTED],
     count: usize,
@@ -94,12 +108,10 @@ impl Combiner {
                 carry.carriers.len()
             )));
         }
-        if horizons_s.is_empty() || horizons_s.len() > MAX_REPORTED {
-            return Err(DirectSpecError {
-                field: "horizons",
-                msg: format!("{} horizons, need 1..={MAX_REPORTED}", horizons_s.len()),
-            });
+        if let Some((_, g)) = carry.carriers.iter().find(|(_, g)| !g.is_finite()) {
+            return Err(bad(format!("gain {g} is not finite")));
         }
+        let (reported, horizons) = reported_steps(spec, horizons_s)?;
         let mut gains = [0.0; MAX_CARRIERS];
         for (g, &(_, k)) in gains.iter_mut().zip(&carry.carriers) {
             *g = k;
@@ -124,31 +136,20 @@ impl Combiner {
             var: [e; MAX_STEPS],
             rate: [e; MAX_STEPS],
             accel: [e; MAX_STEPS],
-            noise: e,
-            d3: [0.0; 4],
-            d3_seen: 0,
+            noise: NoiseEstimate::new(alpha),
             path: [0.0; RING],
+            sd1: f64::INFINITY,
             t: 0,
             scoring_from: None,
-            reported: [0; MAX_REPORTED],
-            horizons: [0.0; MAX_REPORTED],
+            scored: 0,
+            min_scored: (MIN_SCORED_S / spec.dt).round() as u64,
+            reported,
+            horizons,
             count: horizons_s.len(),
             out: [DirectPrediction::default(); MAX_REPORTED],
             reliable_s: 0.0,
             counters: CombinerCounters::default(),
         };
-        let max = spec.steps - spec.reach();
-        for (i, &h) in horizons_s.iter().enumerate() {
-            let l = (h / spec.dt).round();
-            if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
-                return Err(DirectSpecError {
-                    field: "horizons",
-                    msg: format!("{h} s is not 1..={max} samples of {} s", spec.dt),
-                });
-            }
-            c.reported[i] = l as usize;
-            c.horizons[i] = h;
-        }
         for p in c.out.iter_mut() {
             p.flags = DirectFlags::WARMING_UP;
         }
@@ -170,6 +171,22 @@ impl Combiner {
         &self.out[..self.count]
     }
 
+    /// This channel as a part of a channel it carries: its path and flags, unless its
+    /// last sample could not be predicted (REJECTED).
+    pub fn part(&self) -> Option<Part<'_>> {
+        let flags = self.out[0].flags;
+        (flags & DirectFlags::REJECTED == 0).then(|| Part {
+            path: self.path(),
+            flags,
+        })
+    }
+
+    /// The one-sample-ahead error sd of the last step's predictions (the wire's
+    /// `sigma_a`; infinite before any origin is scored).
+    pub fn sd1(&self) -> f64 {
+        self.sd1
+    }
+
     /// Takes the carried channel's own sample K (as measured), the residual's part (None
     /// if its forecaster rejected sample K) and each carrier's part in the carry's order
     /// (None if missing), and predicts K + l. A sample that cannot be predicted leaves
@@ -187,7 +204,7 @@ impl Combiner {
             } else {
                 z_deg
             };
-            self.noise_update(u);
+            self.noise.push(u);
             u
         } else {
             self.counters.rejected += 1;
@@ -195,6 +212,7 @@ impl Combiner {
         };
         self.z[slot] = z;
         self.score(z);
+        debug_assert!(carriers.len() >= self.carriers, "a part for every carrier");
         let parts = residual.filter(|_| z.is_finite()).and_then(|r| {
             let mut flags = r.flags;
             let steps = self.spec.steps;
@@ -236,15 +254,16 @@ impl Combiner {
     }
 
     /// While any part warms up the combined errors are not scored; once all are warm the
-    /// statistics start afresh, and the predictions stay flagged WARMING_UP until the
-    /// first origin since then has been scored at every step.
+    /// statistics start afresh, and the predictions stay flagged WARMING_UP until
+    /// MIN_SCORED_S of origins since then have been scored at every step (origins dropped
+    /// by a missing sample do not count).
     fn warm_up(&mut self, flags: u32) -> u32 {
         if flags & DirectFlags::WARMING_UP != 0 {
             self.scoring_from = None;
             return flags;
         }
-        let from = *self.scoring_from.get_or_insert_with(|| {
-            let e = Ewma::new(self.noise.alpha);
+        if self.scoring_from.is_none() {
+            let e = Ewma::new(self.var[0].alpha);
             for v in self
                 .var
                 .iter_mut()
@@ -253,22 +272,13 @@ impl Combiner {
             {
                 *v = e;
             }
-            self.t
-        });
-        if self.t < from + self.spec.steps as u64 {
+            self.scoring_from = Some(self.t);
+            self.scored = 0;
+        }
+        if self.scored < self.min_scored {
             flags | DirectFlags::WARMING_UP
         } else {
             flags
-        }
-    }
-
-    fn noise_update(&mut self, z: f64) {
-        // Δ³z = z_t − 3z_{t−1} + 3z_{t−2} − z_{t−3}; Var = 20σ² for white noise.
-        self.d3 = [z, self.d3[0], self.d3[1], self.d3[2]];
-        self.d3_seen += 1;
-        if self.d3_seen >= 4 {
-            let d = self.d3[0] - 3.0 * self.d3[1] + 3.0 * self.d3[2] - self.d3[3];
-            self.noise.push(d * d / 20.0);
         }
     }
 
@@ -297,6 +307,7 @@ impl Combiner {
     }
 
     fn complete(&mut self, o: usize) {
+        self.scored += 1;
         let steps = self.spec.steps;
         let e = &self.errs[o][..=steps];
         for (v, x) in self.var.iter_mut().zip(&e[1..]) {
@@ -311,12 +322,13 @@ impl Combiner {
     }
 
     fn publish(&mut self, z: f64, flags: u32) {
-        let nv = self.noise.mean.max(0.0);
+        let nv = self.noise.variance();
         let max = self.spec.steps - self.spec.reach();
         let mut sd_angle = [f64::INFINITY; MAX_STEPS];
         for (sd, v) in sd_angle.iter_mut().zip(&self.var).take(max) {
             *sd = clean_sd(v, nv);
         }
+        self.sd1 = sd_angle[0];
         self.reliable_s = if flags & DirectFlags::WARMING_UP == 0 {
             reliable_horizon(&sd_angle[..max], self.spec.tolerance_deg, self.spec.dt)
         } else {

@@ -272,7 +272,7 @@ impl CarrySet {
             r -= g * values.get(j).copied().unwrap_or(f64::NAN);
         }
         if circular {
-            r.rem_euclid(360.0)
+            crate::direct::unwrap::wrap_360(r)
         } else {
             r
         }

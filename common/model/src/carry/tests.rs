@@ -154,6 +154,7 @@ fn a_carried_channel_adds_its_carriers_prediction() {
 #[test]
 fn a_missing_carrier_sample_is_counted_and_repeated() {
     let mut s = ship("def=roll:0.4");
+    let mut before = None;
     for t in 0..3000 {
         let mut v = two_channels(t, 0.4);
         if t == 2500 {
@@ -161,13 +162,85 @@ fn a_missing_carrier_sample_is_counted_and_repeated() {
         }
         s.step(&v);
         let p = s.predictions(1)[0];
-        assert!(p.angle.is_finite(), "t {t}");
+        if t == 2499 {
+            before = Some(p);
+        }
         if t == 2500 {
             assert_ne!(p.flags & DirectFlags::REJECTED, 0);
+            let b = before.expect("the sample before");
+            assert_eq!((p.angle, p.sd), (b.angle, b.sd), "repeated");
         } else if t > 2500 {
             assert_eq!(p.flags & DirectFlags::REJECTED, 0, "t {t}");
         }
     }
+    assert!(s.is_warm(1) && s.predictions(1)[0].sd.is_finite());
     let c = s.carry_counters(1).expect("carried");
     assert_eq!((c.carrier_missing, c.rejected), (1, 0));
+}
+
+/// The combiner on known paths: a ramp z = a·t (no noise: Δ³z = 0), a residual that
+/// predicts no change and a carrier path b·m at gain g. Every origin's error at step m is
+/// (a − g·b)·m, so the published sd is exactly that at every horizon, the rate's sd
+/// (a − g·b)/Δt, the acceleration's 0. The flag clears once 10 s of origins made since the
+/// parts were warm have been scored at every step, and a missing sample of the channel
+/// delays it by the origins it drops.
+#[test]
+fn the_combiner_scores_the_combined_errors() {
+    let (a, b, g) = (0.3, 0.5, 0.2);
+    let spec = DirectSpec::default_for_horizons(0.05, false, &[0.5, 1.0]);
+    let steps = spec.steps;
+    let carry = Carry {
+        channel: 1,
+        carriers: vec![(0, g)],
+    };
+    let zero = vec![0.0; steps + 1];
+    let carrier: Vec<f64> = (0..=steps).map(|m| b * m as f64).collect();
+    let first_warm = |gap: Option<u64>| {
+        let mut c = Combiner::new(&spec, &carry, &[0.5, 1.0]).expect("combiner");
+        let r = Part {
+            path: &zero,
+            flags: 0,
+        };
+        let k = Part {
+            path: &carrier,
+            flags: 0,
+        };
+        for t in 0..2000u64 {
+            let z = if Some(t) == gap {
+                f64::NAN
+            } else {
+                a * t as f64
+            };
+            let p = c.step(z, Some(r), &[Some(k)]);
+            if p[0].flags & DirectFlags::WARMING_UP == 0 && Some(t) != gap {
+                if gap.is_some() {
+                    // the noise estimate took one third difference across the gap
+                    return t;
+                }
+                let e = a - g * b;
+                for (h, q) in [10usize, 20].iter().zip(p) {
+                    let want = (e * *h as f64).abs();
+                    assert!((q.sd - want).abs() < 1e-9 * want, "sd {} want {want}", q.sd);
+                    // the error grows by e a step: e / Δt degrees per second
+                    let rate = e.abs() / 0.05;
+                    assert!(
+                        (q.sd_rate - rate).abs() < 1e-9 * rate,
+                        "rate sd {}",
+                        q.sd_rate
+                    );
+                    assert!(q.sd_accel < 1e-9, "accel sd {}", q.sd_accel);
+                    assert!((q.angle - (z + g * b * *h as f64)).abs() < 1e-9);
+                }
+                assert!((c.sd1() - e.abs()).abs() < 1e-9);
+                return t;
+            }
+        }
+        panic!("never warm");
+    };
+    let plain = first_warm(None);
+    // origin 0 completes at sample `steps`; 200 origins (10 s) later the flag clears
+    assert_eq!(plain, steps as u64 + 199);
+    // a missing sample at 100 drops the origins in flight (steps of them) and its own
+    let gapped = first_warm(Some(100));
+    assert_eq!(gapped, plain + steps as u64 + 1);
 }

@@ -23,7 +23,7 @@
 //! estimated as E[(Δ³z)²]/20: Δ³ of a 20 Hz sea is dominated by the noise).
 
 use super::coarsen::Coarsen;
-use super::ewma::{clean_sd, Ewma};
+use super::ewma::{clean_sd, Ewma, NoiseEstimate};
 use super::family::deferred::{DeferredBank, Installed};
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
@@ -338,7 +338,7 @@ pub struct DirectEstimator {
     hold_rate: [Ewma; MAX_STEPS],
     model_accel: [Ewma; MAX_STEPS],
     hold_accel: [Ewma; MAX_STEPS],
-    noise: Ewma,
+    noise: NoiseEstimate,
     /// Fast (3 s) error variances of model and safe predictor at the longest horizon: the
     /// fallback decision must follow a failure within seconds, not the 20 s of the limits.
     quick_model: Ewma,
@@ -368,7 +368,6 @@ pub struct DirectEstimator {
     combine_frozen: [Combination; MAX_STEPS],
     pred_frozen: Box<[[f64; MAX_STEPS]; RING]>,
     frozen_valid: [bool; RING],
-    d3: [f64; 4],
     params: DirectParams,
     counters: DirectCounters,
     /// Samples flagged WARMING_UP (the spec's warm-up, ≤ 60 s; 30 s by default).
@@ -461,7 +460,7 @@ impl DirectEstimator {
             hold_rate: [e; MAX_STEPS],
             model_accel: [e; MAX_STEPS],
             hold_accel: [e; MAX_STEPS],
-            noise: e,
+            noise: NoiseEstimate::new(alpha),
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             quick_choice: Ewma::new(
                 (spec.dt
@@ -483,7 +482,6 @@ impl DirectEstimator {
             combine_frozen: [combine; MAX_STEPS],
             pred_frozen: Box::new([[0.0; MAX_STEPS]; RING]),
             frozen_valid: [false; RING],
-            d3: [0.0; 4],
             params,
             counters: DirectCounters::default(),
             warmup: warm,
@@ -537,7 +535,7 @@ impl DirectEstimator {
         let zr = self.regs.newest();
         let t = self.t;
         let slot = (t % RING as u64) as usize;
-        self.noise_update(zr);
+        self.noise.push(zr);
 
         // (1) out-of-sample predictions of origin t with β through t − 1.
         let ready = self.regs.filled(self.short_span);
@@ -743,7 +741,7 @@ impl DirectEstimator {
         {
             return;
         }
-        let noise = self.noise.mean.max(0.0);
+        let noise = self.noise.variance();
         // A rescaled stand-in (RESCALE_S) is not the new sea's fit: its weight does not
         // make the first fit a refit of a rejected bank (measured: it did, every fit then
         // restarted its evidence and backed off, and the pitch's bank stayed at weight
@@ -916,15 +914,6 @@ impl DirectEstimator {
             .family
             .as_ref()
             .map_or(u64::MAX, |f| t + f.window() as u64);
-    }
-
-    fn noise_update(&mut self, z: f64) {
-        // Δ³z = z_t − 3z_{t−1} + 3z_{t−2} − z_{t−3}; Var = 20σ² for white noise.
-        self.d3 = [z, self.d3[0], self.d3[1], self.d3[2]];
-        if self.regs.count() >= 4 {
-            let d = self.d3[0] - 3.0 * self.d3[1] + 3.0 * self.d3[2] - self.d3[3];
-            self.noise.push(d * d / 20.0);
-        }
     }
 
     fn derivative_errors(&mut self, s: usize) {
@@ -1117,7 +1106,7 @@ impl DirectEstimator {
             m1 += z;
             m2 += z * z;
         }
-        let noise = self.noise.mean.max(0.0);
+        let noise = self.noise.variance();
         let mean = m1 / k as f64;
         let var = m2 / k as f64 - mean * mean - noise;
         if var > 0.0 && bank.begin_rescale(self.t, var, noise) {
@@ -1152,7 +1141,7 @@ impl DirectEstimator {
     }
 
     fn publish_sd(&mut self) {
-        let nv = self.noise.mean.max(0.0);
+        let nv = self.noise.variance();
         self.params.noise_sd = nv.sqrt();
         let hold = self.params.uses_fallback();
         for h in 1..=self.steps {

@@ -37,3 +37,40 @@ pub(crate) fn clean_sd(e: &Ewma, noise: f64) -> f64 {
         f64::INFINITY
     }
 }
+
+/// The white sensor-noise variance of a channel from its third differences: for white
+/// noise Var Δ³z = 20σ², and a sea's own Δ³ at 20 Hz is far below it, so E[(Δ³z)²]/20
+/// estimates σ², averaged like the errors. It is what a published sd subtracts to score
+/// against the noise-free angle.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NoiseEstimate {
+    d3: [f64; 4],
+    seen: usize,
+    mean: Ewma,
+}
+
+impl NoiseEstimate {
+    pub(crate) fn new(alpha: f64) -> Self {
+        NoiseEstimate {
+            d3: [0.0; 4],
+            seen: 0,
+            mean: Ewma::new(alpha),
+        }
+    }
+
+    /// Takes the next accepted sample (unwrapped, for a heading).
+    pub(crate) fn push(&mut self, z: f64) {
+        // Δ³z = z_t − 3z_{t−1} + 3z_{t−2} − z_{t−3}
+        self.d3 = [z, self.d3[0], self.d3[1], self.d3[2]];
+        self.seen += 1;
+        if self.seen >= 4 {
+            let d = self.d3[0] - 3.0 * self.d3[1] + 3.0 * self.d3[2] - self.d3[3];
+            self.mean.push(d * d / 20.0);
+        }
+    }
+
+    /// The noise variance σ² (0 before any estimate).
+    pub(crate) fn variance(&self) -> f64 {
+        self.mean.mean.max(0.0)
+    }
+}

@@ -84,20 +84,15 @@ impl DirectForecaster {
     /// stencil).
     pub fn new(spec: &DirectSpec, horizons_s: &[f64]) -> Result<Self, DirectSpecError> {
         spec.validate()?;
-        if horizons_s.is_empty() || horizons_s.len() > MAX_REPORTED {
-            return Err(DirectSpecError {
-                field: "horizons",
-                msg: format!("{} horizons, need 1..={MAX_REPORTED}", horizons_s.len()),
-            });
-        }
+        let (steps, horizons) = reported_steps(spec, horizons_s)?;
         let layout = Layout::new(spec);
-        let mut f = DirectForecaster {
+        let f = DirectForecaster {
             spec: *spec,
             n: layout.count(),
             unwrap: Unwrapper::default(),
             regs: Regressors::new(layout),
-            steps: [0; MAX_REPORTED],
-            horizons: [0.0; MAX_REPORTED],
+            steps,
+            horizons,
             count: horizons_s.len(),
             phi: [0.0; MAX_REGRESSORS],
             path: [0.0; MAX_STEPS + 1],
@@ -111,18 +106,6 @@ impl DirectForecaster {
             )),
             short_span: spec.short_span_samples(),
         };
-        let max = spec.steps - spec.reach();
-        for (i, &h) in horizons_s.iter().enumerate() {
-            let l = (h / spec.dt).round();
-            if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
-                return Err(DirectSpecError {
-                    field: "horizons",
-                    msg: format!("{h} s is not 1..={max} samples of {} s", spec.dt),
-                });
-            }
-            f.steps[i] = l as usize;
-            f.horizons[i] = h;
-        }
         Ok(f)
     }
 
@@ -225,11 +208,36 @@ impl DirectForecaster {
     pub fn path(&self) -> &[f64] {
         &self.path[..=self.spec.steps]
     }
+}
 
-    /// The whole-sample step of each reported horizon.
-    pub fn steps(&self) -> &[usize] {
-        &self.steps[..self.count]
+/// Each reported horizon (1..=MAX_REPORTED of them) as whole samples, which must lie in
+/// 1..=steps − reach (the derivative windows' reach); the steps and the horizons as given.
+pub(crate) type Reported = ([usize; MAX_REPORTED], [f64; MAX_REPORTED]);
+
+pub(crate) fn reported_steps(
+    spec: &DirectSpec,
+    horizons_s: &[f64],
+) -> Result<Reported, DirectSpecError> {
+    if horizons_s.is_empty() || horizons_s.len() > MAX_REPORTED {
+        return Err(DirectSpecError {
+            field: "horizons",
+            msg: format!("{} horizons, need 1..={MAX_REPORTED}", horizons_s.len()),
+        });
     }
+    let (mut steps, mut horizons) = ([0; MAX_REPORTED], [0.0; MAX_REPORTED]);
+    let max = spec.steps - spec.reach();
+    for (i, &h) in horizons_s.iter().enumerate() {
+        let l = (h / spec.dt).round();
+        if !(h.is_finite() && l >= 1.0 && l as usize <= max) {
+            return Err(DirectSpecError {
+                field: "horizons",
+                msg: format!("{h} s is not 1..={max} samples of {} s", spec.dt),
+            });
+        }
+        steps[i] = l as usize;
+        horizons[i] = h;
+    }
+    Ok((steps, horizons))
 }
 
 /// The longest horizon (s) whose 95 % half-width is within `tolerance_deg` at it and at

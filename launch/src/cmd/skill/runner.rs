@@ -178,8 +178,6 @@ impl Runner {
     }
 }
 
-/// Sample `z` as an oracle stores it after `newest`: a heading unwrapped (shortest turn),
-/// a missing sample as a repeat of the last one (the simulator has none).
 /// The direct model (tuned as `--tune` says) on every channel, carried as `carry` says.
 pub fn carried_ship(
     dt: f64,
@@ -212,6 +210,8 @@ pub fn from_ship(ship: &ShipModel, c: usize, out: &mut [Scored; MAX_HORIZONS]) {
     }
 }
 
+/// Sample `z` as an oracle stores it after `newest`: a heading unwrapped (shortest turn),
+/// a missing sample as a repeat of the last one (the simulator has none).
 fn continued(newest: Option<f64>, z: f64, circular: bool) -> f64 {
     match newest {
         _ if !z.is_finite() => newest.unwrap_or(0.0),
