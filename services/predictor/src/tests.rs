@@ -424,3 +424,90 @@ fn a_restarted_direct_estimator_hands_over_once_settled() {
         "1 s forecast rms {rms} from the restarted estimator's parameters"
     );
 }
+
+/// A carried channel (the yaw carried by the roll): the estimators estimate the roll and
+/// the yaw's residual, the predictor combines, and the result equals `ShipModel` offline
+/// bit for bit, with the combined one-step sd as `sigma_a`; when the roll's parameters
+/// stop arriving, the yaw is flagged stale with it.
+#[test]
+fn a_carried_channel_equals_the_ship_model_and_inherits_its_carriers_staleness() {
+    let mut plan = plan_with(ModelChoice::Direct);
+    plan.carry = "yaw=roll:0.05".into();
+    let wait = Duration::from_millis(5);
+    let mut p = Predictor::new(&plan, wait, 32).expect("plan");
+    let carry = plan.carry_set().expect("carry");
+    let mut est: Vec<DirectEstimator> = plan
+        .channels
+        .iter()
+        .map(|c| {
+            DirectEstimator::new(&direct_spec_for(c, plan.dt, &plan.horizons).expect("spec"))
+                .expect("spec")
+        })
+        .collect();
+    let specs: Vec<ModelSpec> = plan
+        .channels
+        .iter()
+        .map(|c| ModelSpec::for_kind(swellcast_model::ModelKind::Direct, plan.dt, c.circular))
+        .collect();
+    let mut ship =
+        swellcast_model::ShipModel::new(&specs, &plan.horizons, carry.clone()).expect("ship");
+    let now = Instant::now();
+    let mut warm = 0;
+    for k in 0..2400u64 {
+        let f = frame(k);
+        p.on_frame(f, now);
+        let mut set: PredictionSet = zeroed();
+        assert!(p.front_due(now));
+        assert!(p.predict_front(&mut set));
+        let values = [f.value(0), f.value(1)];
+        ship.step(&values);
+        let w = &set.channels[1];
+        assert_eq!(
+            w.quality & quality::WARMING_UP == 0,
+            ship.is_warm(1),
+            "k {k}"
+        );
+        for (h, o) in ship.predictions(1).iter().enumerate() {
+            let x = &w.horizons[h];
+            assert_eq!(
+                [x.angle.to_bits(), x.sd.to_bits(), x.rate.to_bits()],
+                [o.angle.to_bits(), o.sd.to_bits(), o.rate.to_bits()],
+                "k {k} h {h}"
+            );
+        }
+        if ship.is_warm(1) {
+            warm += 1;
+            assert!(
+                w.sigma_a.is_finite() && w.sigma_a < x_sd(w),
+                "k {k}: {}",
+                w.sigma_a
+            );
+        }
+        for c in 0..2 {
+            let z = carry.residual(c, &values, plan.channels[c].circular);
+            let wire = direct_wire(est[c].update(z), k, c as u16);
+            p.on_direct_params(&wire);
+        }
+    }
+    assert!(warm > 1000, "warm: {warm}");
+    assert_eq!(p.counters.stale, 0);
+    // the roll's estimator falls silent: after the deadline both channels are stale
+    let later = now + Duration::from_millis(50);
+    for k in 2400..2410u64 {
+        let f = frame(k);
+        p.on_frame(f, now);
+        let mut set: PredictionSet = zeroed();
+        assert!(p.front_due(later));
+        assert!(p.predict_front(&mut set));
+        // frame k needs the parameters through k − 1: the roll's stop after 2399
+        let stale = |c: usize| set.channels[c].quality & quality::STALE_PARAMS != 0;
+        assert_eq!((stale(0), stale(1)), (k > 2400, k > 2400), "k {k}");
+        let z = carry.residual(1, &[f.value(0), f.value(1)], true);
+        p.on_direct_params(&direct_wire(est[1].update(z), k, 1));
+    }
+}
+
+/// The largest reported horizon's sd (the one-step sd is below it).
+fn x_sd(w: &swellcast_wire::ChannelForecast) -> f64 {
+    w.horizons[2].sd
+}
