@@ -483,9 +483,9 @@ fn a_carried_channel_equals_the_ship_model_and_inherits_its_carriers_staleness()
                 w.sigma_a
             );
         }
-        for c in 0..2 {
+        for (c, e) in est.iter_mut().enumerate() {
             let z = carry.residual(c, &values, plan.channels[c].circular);
-            let wire = direct_wire(est[c].update(z), k, c as u16);
+            let wire = direct_wire(e.update(z), k, c as u16);
             p.on_direct_params(&wire);
         }
     }
