@@ -81,6 +81,20 @@ pub struct Scored {
 }
 
 impl Scored {
+    /// A model's prediction: its half-widths, and warm and fallback as its flags say (the
+    /// direct model's flags; the paper model's WARMING_UP is its own, see `Runner::step`).
+    fn of(p: &swellcast_model::Prediction) -> Self {
+        Scored {
+            angle: p.angle,
+            rate: p.rate,
+            accel: p.accel,
+            half95: 0.5 * (p.hi95 - p.lo95),
+            half50: 0.5 * (p.hi50 - p.lo50),
+            warm: p.flags & DirectFlags::WARMING_UP == 0,
+            fallback: p.flags & DirectFlags::FALLBACK != 0,
+        }
+    }
+
     /// An oracle's prediction: its limits are ±1.96σ and ±0.674σ of its known error σ.
     fn known_error([angle, rate, accel]: [f64; 3], sd: f64, warm: bool) -> Self {
         Scored {
@@ -142,15 +156,9 @@ impl Runner {
         match self {
             Runner::Paper(m) => {
                 for (o, p) in out.iter_mut().zip(m.step(z)) {
-                    *o = Scored {
-                        angle: p.angle,
-                        rate: p.rate,
-                        accel: p.accel,
-                        half95: 0.5 * (p.hi95 - p.lo95),
-                        half50: 0.5 * (p.hi50 - p.lo50),
-                        warm: false,
-                        fallback: false,
-                    };
+                    // the paper model's warm state is the model's, set below
+                    *o = Scored::of(p);
+                    o.fallback = false;
                 }
                 let warm = m.is_warm();
                 for o in out.iter_mut() {
@@ -158,17 +166,8 @@ impl Runner {
                 }
             }
             Runner::Direct(m) => {
-                let preds = m.step(z);
-                for (o, p) in out.iter_mut().zip(preds) {
-                    *o = Scored {
-                        angle: p.angle,
-                        rate: p.rate,
-                        accel: p.accel,
-                        half95: 0.5 * (p.hi95 - p.lo95),
-                        half50: 0.5 * (p.hi50 - p.lo50),
-                        warm: p.flags & DirectFlags::WARMING_UP == 0,
-                        fallback: p.flags & DirectFlags::FALLBACK != 0,
-                    };
+                for (o, p) in out.iter_mut().zip(m.step(z)) {
+                    *o = Scored::of(&p.into());
                 }
             }
             Runner::Ship(_) => {} // stepped by the harness with every channel
@@ -198,15 +197,7 @@ pub fn carried_ship(
 /// reduces them.
 pub fn from_ship(ship: &ShipModel, c: usize, out: &mut [Scored; MAX_HORIZONS]) {
     for (o, p) in out.iter_mut().zip(ship.predictions(c)) {
-        *o = Scored {
-            angle: p.angle,
-            rate: p.rate,
-            accel: p.accel,
-            half95: 0.5 * (p.hi95 - p.lo95),
-            half50: 0.5 * (p.hi50 - p.lo50),
-            warm: p.flags & DirectFlags::WARMING_UP == 0,
-            fallback: p.flags & DirectFlags::FALLBACK != 0,
-        };
+        *o = Scored::of(p);
     }
 }
 
