@@ -153,8 +153,8 @@ fn a_killed_estimator_is_restarted_and_its_stream_resumes() {
             .expect("predictions");
     let mut est: Option<Heartbeat> = None;
     // past the direct model's 30 s warm-up (600 frames), so its parameters are settled,
-    // and the carried channels' (~12 s more for the roll, ~12 s more for the yaw it
-    // carries: 10 s of their combined errors scored)
+    // and the carried channels' (~12 s more for the roll and the yaw it carries: 10 s of
+    // their combined errors scored)
     wait_until("estimator 1 settled", Duration::from_secs(40), || {
         beats.latest(Role::Estimator, 1, &mut est);
         est.is_some_and(|h| h.published > 1300)

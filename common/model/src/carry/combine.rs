@@ -75,6 +75,9 @@ pub struct Combiner {
     path: [f64; RING],
     /// Step 1's sd (the one-sample-ahead error, the wire's `sigma_a`).
     sd1: f64,
+    /// The last predicted sample's flags from its parts alone (before this channel's own
+    /// warm-up): what a channel it carries inherits.
+    parts_flags: u32,
     t: u64,
     /// First origin scored since the parts were last warm (None while warming up), and
     /// how many origins since then have been scored at every step.
@@ -139,6 +142,7 @@ impl Combiner {
             noise: NoiseEstimate::new(alpha),
             path: [0.0; RING],
             sd1: f64::INFINITY,
+            parts_flags: DirectFlags::WARMING_UP,
             t: 0,
             scoring_from: None,
             scored: 0,
@@ -171,13 +175,15 @@ impl Combiner {
         &self.out[..self.count]
     }
 
-    /// This channel as a part of a channel it carries: its path and flags, unless its
-    /// last sample could not be predicted (REJECTED).
+    /// This channel as a part of a channel it carries: its path and its parts' flags,
+    /// unless its last sample could not be predicted (REJECTED). Its own warm-up (the
+    /// scoring of its limits) is not passed on: the path is valid once its parts are
+    /// warm, and the channel it carries scores its own limits, so the two warm up
+    /// together rather than one after the other.
     pub fn part(&self) -> Option<Part<'_>> {
-        let flags = self.out[0].flags;
-        (flags & DirectFlags::REJECTED == 0).then(|| Part {
+        (self.out[0].flags & DirectFlags::REJECTED == 0).then(|| Part {
             path: self.path(),
-            flags,
+            flags: self.parts_flags,
         })
     }
 
@@ -247,6 +253,7 @@ impl Combiner {
         self.paths[slot][..=self.spec.steps].copy_from_slice(&self.path[..=self.spec.steps]);
         self.errs[slot][0] = 0.0;
         self.valid[slot] = true;
+        self.parts_flags = flags;
         let flags = self.warm_up(flags);
         self.publish(z, flags);
         self.t += 1;

@@ -244,3 +244,30 @@ fn the_combiner_scores_the_combined_errors() {
     let gapped = first_warm(Some(100));
     assert_eq!(gapped, plain + steps as u64 + 1);
 }
+
+/// A channel carried by a carried channel warms up with it, not after it: its carrier's
+/// path is valid once the carrier's parts are warm, and each scores its own limits.
+#[test]
+fn a_chain_of_carried_channels_warms_up_together() {
+    let n = names(&["roll", "def", "mast"]);
+    let spec = DirectSpec::default_for_horizons(0.05, false, &[0.5, 1.0]);
+    let set = CarrySet::parse("def=roll:0.4,mast=def:0.5", &n, &[false; 3]).expect("carry");
+    let mut s = ShipModel::direct(&[spec; 3], &[0.5, 1.0], set).expect("ship");
+    let mut first = [None; 3];
+    for t in 0..4000 {
+        let [roll, def] = two_channels(t, 0.4);
+        let mast = 0.5 * def + 0.1 * (t as f64 * 0.05 * 0.9).sin();
+        s.step(&[roll, def, mast]);
+        for (c, f) in first.iter_mut().enumerate() {
+            if f.is_none() && s.is_warm(c) {
+                *f = Some(t);
+            }
+        }
+    }
+    let [Some(roll), Some(def), Some(mast)] = first else {
+        panic!("not all warm: {first:?}");
+    };
+    // 10 s of scored origins after the parts are warm, plus the longest step
+    assert!(def > roll + 200, "def {def} roll {roll}");
+    assert_eq!(mast, def, "the carried carrier and the channel it carries");
+}
