@@ -136,16 +136,12 @@ impl ShipModel {
             let (Some(mut cc), Some(k)) = (self.carried[c].take(), self.carry.of(c)) else {
                 continue;
             };
-            let residual = self.models[c]
-                .direct_path()
-                .map(|(path, flags)| Part { path, flags });
+            let residual = self.models[c].direct_part();
             let mut parts: [Option<Part<'_>>; MAX_CARRIERS] = [None; MAX_CARRIERS];
             for (p, &(j, _)) in parts.iter_mut().zip(&k.carriers) {
                 *p = match &self.carried[j] {
                     Some(cj) => cj.combiner.part(),
-                    None => self.models[j]
-                        .direct_path()
-                        .map(|(path, flags)| Part { path, flags }),
+                    None => self.models[j].direct_part(),
                 };
             }
             let preds = cc

@@ -46,11 +46,7 @@ impl DirectChannel {
     /// The last forecast's predicted path and flags, if its sample was accepted: what a
     /// carried channel combines (`swellcast_model::carry`).
     pub fn part(&self) -> Option<Part<'_>> {
-        let flags = self.out[0].flags;
-        (flags & DirectFlags::REJECTED == 0).then(|| Part {
-            path: self.forecaster.path(),
-            flags,
-        })
+        Part::accepted(self.forecaster.path(), self.out[0].flags)
     }
 
     pub fn ready_for(&self, need: u64) -> bool {

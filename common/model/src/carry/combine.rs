@@ -56,6 +56,14 @@ pub struct Part<'a> {
     pub flags: u32,
 }
 
+impl<'a> Part<'a> {
+    /// A part from a path and its predictions' flags, unless their sample was rejected
+    /// (its path is then the previous sample's, not this one's).
+    pub fn accepted(path: &'a [f64], flags: u32) -> Option<Self> {
+        (flags & DirectFlags::REJECTED == 0).then_some(Part { path, flags })
+    }
+}
+
 pub struct Combiner {
     spec: DirectSpec,
     gains: [f64; MAX_CARRIERS],
@@ -64,9 +72,8 @@ pub struct Combiner {
     unwrap: Unwrapper,
     /// Unwrapped samples by t mod RING (NaN where rejected).
     z: [f64; RING],
-    /// Each origin's combined path and its errors so far, by origin mod RING.
+    /// Each origin's combined path, by origin mod RING, and whether it was predicted.
     paths: Box<[[f64; RING]; RING]>,
-    errs: Box<[[f64; RING]; RING]>,
     valid: [bool; RING],
     var: [Ewma; MAX_STEPS],
     rate: [Ewma; MAX_STEPS],
@@ -88,7 +95,6 @@ pub struct Combiner {
     horizons: [f64; MAX_REPORTED],
     count: usize,
     out: [DirectPrediction; MAX_REPORTED],
-    reliable_s: f64,
     counters: CombinerCounters,
 }
 
@@ -125,16 +131,10 @@ impl Combiner {
             spec: *spec,
             gains,
             carriers: carry.carriers.len(),
-            stencils: Box::new(Stencils::new(
-                spec.steps,
-                spec.rate_window,
-                spec.accel_window,
-                spec.dt,
-            )),
+            stencils: Stencils::for_spec(spec),
             unwrap: Unwrapper::default(),
             z: [f64::NAN; RING],
             paths: Box::new([[0.0; RING]; RING]),
-            errs: Box::new([[0.0; RING]; RING]),
             valid: [false; RING],
             var: [e; MAX_STEPS],
             rate: [e; MAX_STEPS],
@@ -151,7 +151,6 @@ impl Combiner {
             horizons,
             count: horizons_s.len(),
             out: [DirectPrediction::default(); MAX_REPORTED],
-            reliable_s: 0.0,
             counters: CombinerCounters::default(),
         };
         for p in c.out.iter_mut() {
@@ -181,9 +180,9 @@ impl Combiner {
     /// warm, and the channel it carries scores its own limits, so the two warm up
     /// together rather than one after the other.
     pub fn part(&self) -> Option<Part<'_>> {
-        (self.out[0].flags & DirectFlags::REJECTED == 0).then(|| Part {
-            path: self.path(),
+        Part::accepted(self.path(), self.out[0].flags).map(|p| Part {
             flags: self.parts_flags,
+            ..p
         })
     }
 
@@ -217,7 +216,7 @@ impl Combiner {
             f64::NAN
         };
         self.z[slot] = z;
-        self.score(z);
+        self.score();
         debug_assert!(carriers.len() >= self.carriers, "a part for every carrier");
         let parts = residual.filter(|_| z.is_finite()).and_then(|r| {
             let mut flags = r.flags;
@@ -251,7 +250,6 @@ impl Combiner {
             return &self.out[..self.count];
         };
         self.paths[slot][..=self.spec.steps].copy_from_slice(&self.path[..=self.spec.steps]);
-        self.errs[slot][0] = 0.0;
         self.valid[slot] = true;
         self.parts_flags = flags;
         let flags = self.warm_up(flags);
@@ -289,40 +287,40 @@ impl Combiner {
         }
     }
 
-    /// Scores every origin in flight against sample `z`; an origin whose last step has
-    /// arrived adds its errors to the statistics.
-    fn score(&mut self, z: f64) {
+    /// Scores the origin whose last step has just arrived (`steps` samples ago): if it was
+    /// predicted, made since the parts were warm, and every sample of its window is here,
+    /// its errors at every step join the statistics. The errors are derived from the ring
+    /// of samples, which reaches back `steps` samples (RING = MAX_STEPS + 1).
+    fn score(&mut self) {
         let steps = self.spec.steps;
-        for m in 1..=steps {
-            let Some(s) = self.t.checked_sub(m as u64) else {
-                break;
-            };
-            let o = (s % RING as u64) as usize;
-            if !self.valid[o] {
-                continue;
-            }
-            let e = (z - self.z[o]) - self.paths[o][m];
+        let Some(s) = self.t.checked_sub(steps as u64) else {
+            return;
+        };
+        let o = (s % RING as u64) as usize;
+        if !self.valid[o] || self.scoring_from.is_none_or(|from| s < from) {
+            return;
+        }
+        let mut e = [0.0; RING];
+        for (m, (e, p)) in e
+            .iter_mut()
+            .zip(&self.paths[o])
+            .enumerate()
+            .take(steps + 1)
+            .skip(1)
+        {
+            let z = self.z[((s + m as u64) % RING as u64) as usize];
+            *e = (z - self.z[o]) - p;
             if !e.is_finite() {
-                self.valid[o] = false;
-                continue;
-            }
-            self.errs[o][m] = e;
-            if m == steps && self.scoring_from.is_some_and(|from| s >= from) {
-                self.complete(o);
+                return;
             }
         }
-    }
-
-    fn complete(&mut self, o: usize) {
         self.scored += 1;
-        let steps = self.spec.steps;
-        let e = &self.errs[o][..=steps];
-        for (v, x) in self.var.iter_mut().zip(&e[1..]) {
+        for (v, x) in self.var.iter_mut().zip(&e[1..=steps]) {
             v.push(x * x);
         }
         for h in 1..=steps - self.spec.reach() {
-            let er = stencil::apply_slice(self.stencils.rate(h), e);
-            let ea = stencil::apply_slice(self.stencils.accel(h), e);
+            let er = stencil::apply_slice(self.stencils.rate(h), &e[..=steps]);
+            let ea = stencil::apply_slice(self.stencils.accel(h), &e[..=steps]);
             self.rate[h - 1].push(er * er);
             self.accel[h - 1].push(ea * ea);
         }
@@ -336,7 +334,7 @@ impl Combiner {
             *sd = clean_sd(v, nv);
         }
         self.sd1 = sd_angle[0];
-        self.reliable_s = if flags & DirectFlags::WARMING_UP == 0 {
+        let reliable_s = if flags & DirectFlags::WARMING_UP == 0 {
             reliable_horizon(&sd_angle[..max], self.spec.tolerance_deg, self.spec.dt)
         } else {
             0.0
@@ -362,7 +360,7 @@ impl Combiner {
                 lo50: angle - Z50 * sd,
                 hi50: angle + Z50 * sd,
                 flags,
-                reliable_s: self.reliable_s,
+                reliable_s,
             };
         }
     }

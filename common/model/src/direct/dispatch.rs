@@ -75,11 +75,10 @@ impl AnyChannelModel {
     /// The direct model's last predicted path and its predictions' flags, if the last
     /// sample was accepted (None for the paper model, which has no path, or after a
     /// rejected sample): what a carried channel combines ([`crate::carry`]).
-    pub fn direct_path(&self) -> Option<(&[f64], u32)> {
+    pub fn direct_part(&self) -> Option<crate::carry::Part<'_>> {
         match self {
             AnyChannelModel::Direct(m) => {
-                let flags = m.out.first().map_or(0, |p| p.flags);
-                (flags & DirectFlags::REJECTED == 0).then(|| (m.channel.path(), flags))
+                crate::carry::Part::accepted(m.channel.path(), m.out.first().map_or(0, |p| p.flags))
             }
             AnyChannelModel::Paper(_) => None,
         }

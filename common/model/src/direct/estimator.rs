@@ -404,12 +404,7 @@ impl DirectEstimator {
             n,
             steps: spec.steps,
             reach: spec.reach(),
-            stencils: Box::new(Stencils::new(
-                spec.steps,
-                spec.rate_window,
-                spec.accel_window,
-                spec.dt,
-            )),
+            stencils: Stencils::for_spec(spec),
             unwrap: Unwrapper::default(),
             regs: Regressors::new(layout),
             rls: SharedGain::new(n_long, spec.forgetting, 1e4),

@@ -98,12 +98,7 @@ impl DirectForecaster {
             path: [0.0; MAX_STEPS + 1],
             safe: SafePredictor::new(spec),
             rejected: 0,
-            stencils: Box::new(Stencils::new(
-                spec.steps,
-                spec.rate_window,
-                spec.accel_window,
-                spec.dt,
-            )),
+            stencils: Stencils::for_spec(spec),
             short_span: spec.short_span_samples(),
         };
         Ok(f)

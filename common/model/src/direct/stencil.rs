@@ -58,6 +58,17 @@ pub fn reach(w: usize) -> usize {
 }
 
 impl Stencils {
+    /// The stencils of a channel's spec: its steps and derivative windows, boxed (they
+    /// are ~50 KB).
+    pub fn for_spec(spec: &super::DirectSpec) -> Box<Self> {
+        Box::new(Stencils::new(
+            spec.steps,
+            spec.rate_window,
+            spec.accel_window,
+            spec.dt,
+        ))
+    }
+
     /// Half-width `w_rate` for the rate, `w_accel` for the acceleration (each in
     /// DEGREE/2..=MAX_HALF_WIDTH, checked by the spec); horizons up to
     /// `steps − max(w)`.
