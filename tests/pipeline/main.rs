@@ -58,6 +58,63 @@ fn carried_channels_replay_equals_offline_predict_byte_for_byte() {
     replay_twice_equals_offline(Model::Carried, DIRECT_ROWS);
 }
 
+/// A damaged recording: a non-numeric roll field, a row with a field too many, 5 rows
+/// missing and 2 s of the roll not finite. Every frame after the damage is predicted: the
+/// recording has a row per channel and horizon for every slot of the file's sampling grid
+/// to its last row, and the yaw and pitch are predicted right through it. (Until session
+/// 25 one skipped row made every later interval irregular and the replay stopped there.)
+#[test]
+fn a_damaged_replay_keeps_every_frame_after_the_damage() {
+    let s = Scratch::new("damaged");
+    let clean = s.path("clean.csv");
+    write_ship_csv(&clean, DIRECT_ROWS, 4, ["pitch", "roll", "yaw"]);
+    let text = std::fs::read_to_string(&clean).expect("read");
+    let mut damaged = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let k = i as i64 - 1; // the data row's index
+        let mut f: Vec<String> = line.split(',').map(str::to_string).collect();
+        match k {
+            1500 => f[2] = "x".into(),
+            1800 => f.push("1".into()),
+            2000..=2004 => continue,
+            2200..=2239 => f[2] = "NaN".into(),
+            _ => {}
+        }
+        damaged.push_str(&f.join(","));
+        damaged.push('\n');
+    }
+    let csv = s.path("ship.csv");
+    std::fs::write(&csv, damaged).expect("write");
+    let prefix = unique_prefix("damaged");
+    let _shm = ShmGuard(prefix.clone());
+    let out = s.path("pipeline.csv");
+    replay_and_record(&s, &csv, &prefix, &out, Model::Default);
+    let rec = std::fs::read_to_string(&out).expect("recording");
+    let mut slots = std::collections::BTreeMap::<i64, usize>::new();
+    for line in rec.lines().skip(1) {
+        let t: f64 = line
+            .split(',')
+            .next()
+            .and_then(|t| t.parse().ok())
+            .expect("t");
+        *slots.entry((t / 0.05).round() as i64).or_default() += 1;
+    }
+    let first = *slots.keys().next().expect("rows");
+    let last = *slots.keys().last().expect("rows");
+    assert_eq!(
+        last,
+        DIRECT_ROWS as i64 - 1,
+        "the recording reaches the file's end"
+    );
+    // 3 channels × the config's horizons, for every slot from the first predicted one
+    let per = slots[&first];
+    assert!(per >= 3, "{per} rows per frame");
+    for k in first..=last {
+        assert_eq!(slots.get(&k), Some(&per), "slot {k}");
+    }
+    assert!(first < 1500, "predictions start before the damage: {first}");
+}
+
 #[test]
 fn paper_model_replay_equals_offline_predict_byte_for_byte_and_twice_is_identical() {
     replay_twice_equals_offline(Model::Paper, ROWS);

@@ -9,7 +9,7 @@
 mod reader;
 mod writer;
 
-pub use reader::{is_circular, SeriesReader, INTERVAL_TOLERANCE};
+pub use reader::{is_circular, LenientRow, SeriesReader, INTERVAL_TOLERANCE};
 pub use writer::{
     Num, PredictionRow, PredictionWriter, SeriesWriter, TruthWriter, PREDICTION_HEADER,
     TRUTH_HEADER,

@@ -13,6 +13,16 @@ use std::path::{Path, PathBuf};
 /// Relative tolerance on each sampling interval against the inferred Δt.
 pub const INTERVAL_TOLERANCE: f64 = 0.01;
 
+/// A row as a replay reads it ([`SeriesReader::next_row_lenient`]): its time, and the
+/// channels whose field was empty, non-numeric or non-finite (their values NaN) as bits,
+/// with the first such field's complaint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LenientRow {
+    pub t: f64,
+    pub bad_fields: u64,
+    pub first_complaint: Option<String>,
+}
+
 /// A streaming reader of one angle-series CSV file.
 pub struct SeriesReader {
     path: PathBuf,
@@ -122,6 +132,45 @@ impl SeriesReader {
                 self.channels.len()
             )));
         }
+        let Some(row) = self.parse_row(values, true)? else {
+            return Ok(None);
+        };
+        self.check_time(row.t)?;
+        self.rows += 1;
+        Ok(Some(row.t))
+    }
+
+    /// Reads the next data row as a replay of a recording does: a field that is empty,
+    /// non-numeric or non-finite is NaN in `values` and named in the result, not an
+    /// error, so one bad channel does not cost the others their sample; and the time is
+    /// not checked against the sampling interval (the caller places the row on its own
+    /// grid, `swellcast-ingest`). A row whose time cannot be read, or whose field count
+    /// is wrong, is an error as in [`Self::next_row`].
+    pub fn next_row_lenient(
+        &mut self,
+        values: &mut [f64],
+    ) -> Result<Option<LenientRow>, InputError> {
+        let row = self.parse_row(values, false)?;
+        if row.is_some() {
+            self.rows += 1;
+        }
+        Ok(row)
+    }
+
+    /// The next non-blank line parsed into `values`; `strict` makes the first bad field
+    /// an error, else it is NaN and named in the result.
+    fn parse_row(
+        &mut self,
+        values: &mut [f64],
+        strict: bool,
+    ) -> Result<Option<LenientRow>, InputError> {
+        if values.len() != self.channels.len() {
+            return Err(self.err(format!(
+                "internal: value buffer holds {} channels, file has {}",
+                values.len(),
+                self.channels.len()
+            )));
+        }
         loop {
             if !self.read_line()? {
                 return Ok(None);
@@ -134,10 +183,26 @@ impl SeriesReader {
         let mut fields = self.buf.split(',');
         let t = parse_field(fields.next(), "t")
             .map_err(|m| InputError::new(&self.path, Some(self.line), m))?;
+        let mut row = LenientRow {
+            t,
+            bad_fields: 0,
+            first_complaint: None,
+        };
         let mut n = 1;
         for (i, v) in values.iter_mut().enumerate() {
-            *v = parse_field(fields.next(), &self.channels[i])
-                .map_err(|m| InputError::new(&self.path, Some(self.line), m))?;
+            let field = fields.next();
+            if field.is_none() {
+                return Err(self.err(format!("missing field `{}`", self.channels[i])));
+            }
+            match parse_field(field, &self.channels[i]) {
+                Ok(x) => *v = x,
+                Err(m) if strict => return Err(InputError::new(&self.path, Some(self.line), m)),
+                Err(m) => {
+                    *v = f64::NAN;
+                    row.bad_fields |= 1u64.checked_shl(i as u32).unwrap_or(0);
+                    row.first_complaint.get_or_insert(m);
+                }
+            }
             n += 1;
         }
         let extra = fields.count();
@@ -147,9 +212,7 @@ impl SeriesReader {
                 n + extra
             )));
         }
-        self.check_time(t)?;
-        self.rows += 1;
-        Ok(Some(t))
+        Ok(Some(row))
     }
 
     fn check_time(&mut self, t: f64) -> Result<(), InputError> {

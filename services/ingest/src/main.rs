@@ -57,7 +57,7 @@ fn run() -> ServiceResult {
 
     match &plan.source {
         SourcePlan::Csv { path, speed } => {
-            let mut csv = CsvSource::open(path, &names)?;
+            let mut csv = CsvSource::open(path, &names, plan.dt)?;
             tracing::info!(file = %path.display(), ?speed, "replay started");
             let state = RefCell::new((counters, validator));
             pacer::run(
@@ -71,17 +71,21 @@ fn run() -> ServiceResult {
                     let step = csv.next_step();
                     let r = match step {
                         CsvStep::Bad => {
-                            c.rejected = v.rejected + csv.bad_rows;
+                            c.rejected = v.rejected + csv.bad_rows + csv.absent;
                             return Tick::More;
                         }
-                        CsvStep::Row(t) => out.publish(|f| {
-                            v.accept(t, csv.values(), Source::CsvReplay, None, f);
+                        CsvStep::Row { t, slot } => out.publish(|f| {
+                            v.accept(t, csv.values(), Source::CsvReplay, Some(slot), f);
+                            f.stamps.source_ns = source_ns;
+                        }),
+                        CsvStep::Absent { t, slot } => out.publish(|f| {
+                            v.absent(t, Source::CsvReplay, Some(slot), f);
                             f.stamps.source_ns = source_ns;
                         }),
                         CsvStep::End => out.publish(|f| v.end(Source::CsvReplay, f)),
                     };
                     c.received += 1;
-                    c.rejected = v.rejected + csv.bad_rows;
+                    c.rejected = v.rejected + csv.bad_rows + csv.absent;
                     match r {
                         Ok(()) => c.published += 1,
                         Err(e) => {
@@ -94,6 +98,8 @@ fn run() -> ServiceResult {
                         tracing::info!(
                             frames = v.published(),
                             bad_rows = csv.bad_rows,
+                            absent = csv.absent,
+                            off_grid = csv.off_grid,
                             "replay ended"
                         );
                         Tick::Ended
