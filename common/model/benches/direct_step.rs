@@ -252,8 +252,25 @@ fn carry_report() {
         DirectSpec::default_for_horizons(DT, false, &H10),
         DirectSpec::default_for_horizons(DT, true, &H10),
     ];
-    let mut best = [f64::MAX; 3];
+    let mut best = [f64::MAX; 4];
     for _ in 0..3 {
+        // The baseline: the same two channels as two DirectChannels stepped in turn, so
+        // ShipModel's own cost is the difference, apart from running them one at a time
+        // (the sea report), where each channel's working set has the caches to itself.
+        let mut pair = [
+            DirectChannel::new(&specs[0], &H10).expect("roll spec"),
+            DirectChannel::new(&specs[1], &H10).expect("yaw spec"),
+        ];
+        for k in 0..warm {
+            pair[0].step(roll[k]);
+            pair[1].step(yaw[k]);
+        }
+        let t = Instant::now();
+        for k in warm..warm + n {
+            black_box(pair[0].step(black_box(roll[k]))[0].angle);
+            black_box(pair[1].step(black_box(yaw[k]))[0].angle);
+        }
+        best[3] = best[3].min(t.elapsed().as_secs_f64() * 1e9 / n as f64);
         for (slot, text) in [(0, ""), (1, "yaw=roll:0.05")] {
             let carry = CarrySet::parse(text, &names, &[false, true]).expect("carry");
             let mut ship = ShipModel::direct(&specs, &H10, carry).expect("ship");
@@ -273,6 +290,7 @@ fn carry_report() {
         let part = Part {
             path: &path,
             flags: 0,
+            safe: false,
         };
         for &z in &yaw[..warm] {
             c.step(z, Some(part), &[Some(part)]);
@@ -285,9 +303,12 @@ fn carry_report() {
     }
     println!(
         "carry report (moderate sea, seed 1, {n} samples, best of 3, 10 horizons): roll and \
-         yaw {:.0} ns/sample, with the yaw carried {:.0} ns ({:.2}×, {:+.0} ns); the combiner \
-         alone {:.0} ns/sample",
+         yaw as two DirectChannels in turn {:.0} ns/sample; as one ShipModel {:.0} ns \
+         ({:.2}×), with the yaw carried {:.0} ns ({:.2}×, {:+.0} ns); the combiner alone \
+         {:.0} ns/sample",
+        best[3],
         best[0],
+        best[0] / best[3],
         best[1],
         best[1] / best[0],
         best[1] - best[0],

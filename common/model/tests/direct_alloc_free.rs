@@ -37,8 +37,10 @@ static GLOBAL: Counting = Counting;
 fn signal(k: usize) -> f64 {
     let t = k as f64 * 0.05;
     let z = 5.0 * (t * 1.1).sin() + 0.3 * (t * 3.7).cos();
-    if k.is_multiple_of(997) {
-        f64::NAN // a rejected sample is a per-sample path too
+    if k.is_multiple_of(997) || (2000..2100).contains(&k) {
+        // a rejected sample is a per-sample path too (imputed), and a 5 s gap the
+        // long-gap one
+        f64::NAN
     } else {
         z + (((k * 7919) % 101) as f64 - 50.0) * 1e-4
     }

@@ -207,7 +207,8 @@ fn report(
             tracing::info!(
                 channel = %name,
                 carrier_missing = k.carrier_missing,
-                "carried channel: samples without a carrier"
+                carrier_fallback = k.carrier_fallback,
+                "carried channel: samples without a carrier, or with one on its safe predictor"
             );
         }
         let (e, f) = models.counters(c);

@@ -265,7 +265,8 @@ impl Predictor {
     /// A carried channel's predictions: its residual's (just forecast into `w`) plus its
     /// carriers' (forecast before it), from its combiner.
     /// The carriers' parameter quality (stale or missing parameters, an invalid sample)
-    /// is the carried channel's too: its prediction is made of theirs.
+    /// is the carried channel's too: its prediction is made of theirs. Not when it fell
+    /// back to its own safe predictor (a carrier's sample missing): that owes them nothing.
     fn combine(&mut self, c: usize, z: f64, out: &mut PredictionSet) {
         let (Some(mut comb), Some(k)) = (self.combiners[c].take(), self.carry.of(c)) else {
             return;
@@ -292,7 +293,9 @@ impl Predictor {
         }
         comb.step(z, residual, &parts[..k.carriers.len()]);
         direct::write_combined(comb.predictions(), comb.sd1(), z, w);
-        w.quality |= inherited;
+        if !comb.is_fallback() {
+            w.quality |= inherited;
+        }
         self.combiners[c] = Some(comb);
     }
 }

@@ -214,6 +214,17 @@ fn direct_wire_of(
     }
 }
 
+/// One direct estimator per channel of `plan`, as the estimator processes build them.
+fn direct_estimators(plan: &Plan) -> Vec<DirectEstimator> {
+    plan.channels
+        .iter()
+        .map(|c| {
+            DirectEstimator::new(&direct_spec_for(c, plan.dt, &plan.horizons).expect("spec"))
+                .expect("spec")
+        })
+        .collect()
+}
+
 /// The direct model split across processes (estimator publishes params through k, the
 /// predictor forecasts frame k with those through k − 1) equals `AnyChannelModel::step`
 /// as `swellcast predict` runs it, bit for bit: warm-up, fallback and model phases, a
@@ -222,14 +233,7 @@ fn direct_wire_of(
 fn direct_model_equals_any_channel_model_bit_for_bit() {
     let plan = plan_with(ModelChoice::Direct);
     let mut p = Predictor::new(&plan, Duration::from_secs(10), 32).expect("plan");
-    let mut est: Vec<DirectEstimator> = plan
-        .channels
-        .iter()
-        .map(|c| {
-            DirectEstimator::new(&direct_spec_for(c, plan.dt, &plan.horizons).expect("spec"))
-                .expect("spec")
-        })
-        .collect();
+    let mut est = direct_estimators(&plan);
     let mut offline: Vec<AnyChannelModel> = plan
         .channels
         .iter()
@@ -427,23 +431,18 @@ fn a_restarted_direct_estimator_hands_over_once_settled() {
 
 /// A carried channel (the yaw carried by the roll): the estimators estimate the roll and
 /// the yaw's residual, the predictor combines, and the result equals `ShipModel` offline
-/// bit for bit, with the combined one-step sd as `sigma_a`; when the roll's parameters
-/// stop arriving, the yaw is flagged stale with it.
+/// bit for bit, with the combined one-step sd as `sigma_a`; while the roll's sensor is
+/// out (5 s of frames with the roll invalid) the yaw falls back to its own safe
+/// predictor, flagged FALLBACK and not INVALID_SAMPLE; when the roll's parameters stop
+/// arriving, the yaw is flagged stale with it.
 #[test]
-fn a_carried_channel_equals_the_ship_model_and_inherits_its_carriers_staleness() {
+fn a_carried_channel_equals_the_ship_model_falls_back_and_inherits_its_carriers_staleness() {
     let mut plan = plan_with(ModelChoice::Direct);
     plan.carry = "yaw=roll:0.05".into();
     let wait = Duration::from_millis(5);
     let mut p = Predictor::new(&plan, wait, 32).expect("plan");
     let carry = plan.carry_set().expect("carry");
-    let mut est: Vec<DirectEstimator> = plan
-        .channels
-        .iter()
-        .map(|c| {
-            DirectEstimator::new(&direct_spec_for(c, plan.dt, &plan.horizons).expect("spec"))
-                .expect("spec")
-        })
-        .collect();
+    let mut est = direct_estimators(&plan);
     let specs: Vec<ModelSpec> = plan
         .channels
         .iter()
@@ -453,8 +452,12 @@ fn a_carried_channel_equals_the_ship_model_and_inherits_its_carriers_staleness()
         swellcast_model::ShipModel::new(&specs, &plan.horizons, carry.clone()).expect("ship");
     let now = Instant::now();
     let mut warm = 0;
+    let roll_out = 2000..2100u64;
     for k in 0..2400u64 {
-        let f = frame(k);
+        let mut f = frame(k);
+        if roll_out.contains(&k) {
+            f.valid = 0b10;
+        }
         p.on_frame(f, now);
         let mut set: PredictionSet = zeroed();
         assert!(p.front_due(now));
@@ -467,6 +470,19 @@ fn a_carried_channel_equals_the_ship_model_and_inherits_its_carriers_staleness()
             ship.is_warm(1),
             "k {k}"
         );
+        let fallback = w.horizons[0].flags & swellcast_model::direct::DirectFlags::FALLBACK != 0;
+        // (after the outage the yaw's residual model may fall back itself for a while)
+        if (1000..roll_out.end).contains(&k) {
+            assert_eq!(fallback, roll_out.contains(&k), "k {k}");
+        }
+        if roll_out.contains(&k) {
+            assert_ne!(set.channels[0].quality & quality::INVALID_SAMPLE, 0);
+            assert_eq!(w.quality & quality::INVALID_SAMPLE, 0, "k {k}");
+            assert_eq!(
+                w.horizons[0].flags & swellcast_model::direct::DirectFlags::REJECTED,
+                0
+            );
+        }
         for (h, o) in ship.predictions(1).iter().enumerate() {
             let x = &w.horizons[h];
             assert_eq!(

@@ -13,12 +13,24 @@
 //! errors enter the mean when its last step has arrived (up to `steps` samples later than
 //! the estimator's per-step scoring); a missing sample of the channel drops the origins in
 //! flight rather than skipping that sample; and there is one mean for the model and its
-//! fallback, where the estimator keeps the hold's errors apart.
+//! residual's fallback, where the estimator keeps the hold's errors apart.
+//!
+//! **A carrier out, the channel in.** When the residual or a carrier cannot be predicted
+//! but the channel's own sample is good (a carrier's sensor out, while the channel's own
+//! reads on: the INS down and the hull-deformation system up), the channel falls back
+//! to the safe predictor on its own samples ([`SafePredictor`]: the hold for a level
+//! channel, the rate of turn carried forward for a heading) and flags its predictions
+//! FALLBACK, with limits from that predictor's own scored errors. Why not repeat the last
+//! combined prediction: its origin falls further behind with every sample, so a
+//! carrier's outage froze the channel, and the safe predictor is what the direct model
+//! itself falls back to. The safe predictor is scored on every origin that has a sample,
+//! apart from the combined predictions, so its limits are ready when an outage starts.
 //!
 //! Allocation-free per sample: every buffer is sized at construction.
 
 use crate::direct::ewma::{clean_sd, Ewma, NoiseEstimate};
 use crate::direct::forecast::{reliable_horizon, reported_steps, Z50, Z95};
+use crate::direct::safe::{SafePredictor, MAX_TREND};
 use crate::direct::stencil::{self, Stencils};
 use crate::direct::unwrap::{wrap_360, Unwrapper};
 use crate::direct::{
@@ -44,8 +56,46 @@ pub struct CombinerCounters {
     /// Samples of the channel itself that were not finite.
     pub rejected: u64,
     /// Samples whose residual could not be formed or predicted (a carrier's sample or
-    /// prediction missing) while the channel's own was finite.
+    /// prediction missing) while the channel's own was finite: each was predicted by the
+    /// safe predictor on the channel's own samples, flagged FALLBACK.
     pub carrier_missing: u64,
+    /// Samples predicted the same way because a carrier was on its own safe predictor
+    /// (its start, after its long gap, or its own fallback).
+    pub carrier_fallback: u64,
+}
+
+/// Error moments of one predictor per step: angle, rate and acceleration (the rate's and
+/// acceleration's from the stencils applied to an origin's error path).
+#[derive(Debug, Clone, Copy)]
+struct ErrorStats {
+    var: [Ewma; MAX_STEPS],
+    rate: [Ewma; MAX_STEPS],
+    accel: [Ewma; MAX_STEPS],
+}
+
+impl ErrorStats {
+    fn new(alpha: f64) -> Self {
+        let e = Ewma::new(alpha);
+        ErrorStats {
+            var: [e; MAX_STEPS],
+            rate: [e; MAX_STEPS],
+            accel: [e; MAX_STEPS],
+        }
+    }
+
+    /// Adds one origin's errors `e[m]` at steps m = 1..=steps (`e[0]` = 0).
+    fn push(&mut self, e: &[f64], spec: &DirectSpec, stencils: &Stencils) {
+        let steps = spec.steps;
+        for (v, x) in self.var.iter_mut().zip(&e[1..=steps]) {
+            v.push(x * x);
+        }
+        for h in 1..=steps - spec.reach() {
+            let er = stencil::apply_slice(stencils.rate(h), &e[..=steps]);
+            let ea = stencil::apply_slice(stencils.accel(h), &e[..=steps]);
+            self.rate[h - 1].push(er * er);
+            self.accel[h - 1].push(ea * ea);
+        }
+    }
 }
 
 /// One part's contribution at sample K: its predicted path (offsets from its sample K,
@@ -54,13 +104,22 @@ pub struct CombinerCounters {
 pub struct Part<'a> {
     pub path: &'a [f64],
     pub flags: u32,
+    /// The path is a safe predictor's (a direct channel warming up or in fallback), not a
+    /// model's: a channel it carries then falls back to its own (see [`Combiner::step`]).
+    pub safe: bool,
 }
 
 impl<'a> Part<'a> {
-    /// A part from a path and its predictions' flags, unless their sample was rejected
-    /// (its path is then the previous sample's, not this one's).
+    /// A direct channel's part from its path and its predictions' flags, unless their
+    /// sample was rejected (its path is then the previous sample's, not this one's). Its
+    /// forecaster predicts with the safe predictor exactly while the flags say WARMING_UP
+    /// or FALLBACK.
     pub fn accepted(path: &'a [f64], flags: u32) -> Option<Self> {
-        (flags & DirectFlags::REJECTED == 0).then_some(Part { path, flags })
+        (flags & DirectFlags::REJECTED == 0).then_some(Part {
+            path,
+            flags,
+            safe: flags & (DirectFlags::WARMING_UP | DirectFlags::FALLBACK) != 0,
+        })
     }
 }
 
@@ -75,9 +134,19 @@ pub struct Combiner {
     /// Each origin's combined path, by origin mod RING, and whether it was predicted.
     paths: Box<[[f64; RING]; RING]>,
     valid: [bool; RING],
-    var: [Ewma; MAX_STEPS],
-    rate: [Ewma; MAX_STEPS],
-    accel: [Ewma; MAX_STEPS],
+    /// The combined predictions' errors.
+    stats: ErrorStats,
+    /// The safe predictor on the channel's own samples (see the module's doc), its slope
+    /// at each origin by origin mod RING (NaN where the sample was rejected), the last
+    /// MAX_TREND accepted samples by count mod MAX_TREND, and its errors.
+    safe: SafePredictor,
+    safe_slope: [f64; RING],
+    own: Box<[f64; MAX_TREND]>,
+    own_count: usize,
+    safe_stats: ErrorStats,
+    safe_scored: u64,
+    /// The last step's predictions are the safe predictor's.
+    fallback: bool,
     noise: NoiseEstimate,
     path: [f64; RING],
     /// Step 1's sd (the one-sample-ahead error, the wire's `sigma_a`).
@@ -126,7 +195,6 @@ impl Combiner {
             *g = k;
         }
         let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
-        let e = Ewma::new(alpha);
         let mut c = Combiner {
             spec: *spec,
             gains,
@@ -136,9 +204,14 @@ impl Combiner {
             z: [f64::NAN; RING],
             paths: Box::new([[0.0; RING]; RING]),
             valid: [false; RING],
-            var: [e; MAX_STEPS],
-            rate: [e; MAX_STEPS],
-            accel: [e; MAX_STEPS],
+            stats: ErrorStats::new(alpha),
+            safe: SafePredictor::new(spec),
+            safe_slope: [f64::NAN; RING],
+            own: Box::new([0.0; MAX_TREND]),
+            own_count: 0,
+            safe_stats: ErrorStats::new(alpha),
+            safe_scored: 0,
+            fallback: false,
             noise: NoiseEstimate::new(alpha),
             path: [0.0; RING],
             sd1: f64::INFINITY,
@@ -175,13 +248,21 @@ impl Combiner {
     }
 
     /// This channel as a part of a channel it carries: its path and its parts' flags,
-    /// unless its last sample could not be predicted (REJECTED). Its own warm-up (the
+    /// unless its last sample could not be predicted (REJECTED) or was predicted by its
+    /// own safe predictor (then the channel it carries falls back too, with its own safe
+    /// predictor's limits, rather than combine a hold with limits scored on the model's
+    /// combined errors). Its own warm-up (the
     /// scoring of its limits) is not passed on: the path is valid once its parts are
     /// warm, and the channel it carries scores its own limits, so the two warm up
     /// together rather than one after the other.
     pub fn part(&self) -> Option<Part<'_>> {
+        if self.fallback {
+            return None;
+        }
+        // (its path combines models' paths even where a part is flagged FALLBACK: not safe)
         Part::accepted(self.path(), self.out[0].flags).map(|p| Part {
             flags: self.parts_flags,
+            safe: false,
             ..p
         })
     }
@@ -192,10 +273,18 @@ impl Combiner {
         self.sd1
     }
 
+    /// The last step's predictions are the safe predictor's on the channel's own samples
+    /// (its residual or a carrier could not be predicted): they owe nothing to the
+    /// carriers, so nothing of theirs (staleness, an invalid sample) is inherited.
+    pub fn is_fallback(&self) -> bool {
+        self.fallback
+    }
+
     /// Takes the carried channel's own sample K (as measured), the residual's part (None
     /// if its forecaster rejected sample K) and each carrier's part in the carry's order
-    /// (None if missing), and predicts K + l. A sample that cannot be predicted leaves
-    /// the previous predictions, flagged REJECTED.
+    /// (None if missing), and predicts K + l. Without the residual's or a carrier's part
+    /// the safe predictor on the channel's own samples predicts, flagged FALLBACK; a
+    /// non-finite sample of its own leaves the previous predictions, flagged REJECTED.
     pub fn step(
         &mut self,
         z_deg: f64,
@@ -213,42 +302,79 @@ impl Combiner {
             u
         } else {
             self.counters.rejected += 1;
+            self.noise.gap();
+            // the trend window spans consecutive samples only
+            self.own_count = 0;
             f64::NAN
         };
         self.z[slot] = z;
+        self.safe_slope[slot] = if z.is_finite() {
+            self.own[self.own_count % MAX_TREND] = z;
+            self.own_count += 1;
+            let n = self.own_count;
+            let own = &self.own;
+            self.safe
+                .slope_of(n >= self.safe.window(), |j| own[(n - 1 - j) % MAX_TREND])
+        } else {
+            f64::NAN
+        };
         self.score();
         debug_assert!(carriers.len() >= self.carriers, "a part for every carrier");
-        let parts = residual.filter(|_| z.is_finite()).and_then(|r| {
-            let mut flags = r.flags;
-            let steps = self.spec.steps;
-            if r.path.len() <= steps {
-                return None;
-            }
-            self.path[..=steps].copy_from_slice(&r.path[..=steps]);
-            for (i, c) in carriers.iter().take(self.carriers).enumerate() {
-                let c = (*c)?;
-                if c.path.len() <= steps {
+        // the parts' warm-up, which a fall-back keeps (the channel is not warm before them)
+        let warming = residual
+            .iter()
+            .chain(carriers.iter().flatten())
+            .fold(0, |f, p| f | p.flags)
+            & DirectFlags::WARMING_UP;
+        // A carrier on its safe predictor: its hold in the combination, with limits scored
+        // on the model's combined errors, was 4x too narrow for the yaw after the roll's
+        // 10 s outage (launch/gap-replay.sh 200), and worse than the yaw's own safe
+        // predictor.
+        let carrier_fallback = carriers
+            .iter()
+            .take(self.carriers)
+            .flatten()
+            .any(|c| c.safe);
+        let parts = residual
+            .filter(|_| z.is_finite() && !carrier_fallback)
+            .and_then(|r| {
+                let mut flags = r.flags;
+                let steps = self.spec.steps;
+                if r.path.len() <= steps {
                     return None;
                 }
-                flags |= c.flags;
-                let g = self.gains[i];
-                for (p, q) in self.path[..=steps].iter_mut().zip(&c.path[..=steps]) {
-                    *p += g * q;
+                self.path[..=steps].copy_from_slice(&r.path[..=steps]);
+                for (i, c) in carriers.iter().take(self.carriers).enumerate() {
+                    let c = (*c)?;
+                    if c.path.len() <= steps {
+                        return None;
+                    }
+                    flags |= c.flags;
+                    let g = self.gains[i];
+                    for (p, q) in self.path[..=steps].iter_mut().zip(&c.path[..=steps]) {
+                        *p += g * q;
+                    }
+                }
+                (carriers.len() >= self.carriers).then_some(flags & INHERITED)
+            });
+        let Some(flags) = parts else {
+            self.valid[slot] = false;
+            if z.is_finite() {
+                if carrier_fallback {
+                    self.counters.carrier_fallback += 1;
+                } else {
+                    self.counters.carrier_missing += 1;
+                }
+                self.fall_back(z, slot, warming);
+            } else {
+                for p in self.out.iter_mut() {
+                    p.flags |= DirectFlags::REJECTED;
                 }
             }
-            (carriers.len() >= self.carriers).then_some(flags & INHERITED)
-        });
-        let Some(flags) = parts else {
-            if z.is_finite() {
-                self.counters.carrier_missing += 1;
-            }
-            self.valid[slot] = false;
             self.t += 1;
-            for p in self.out.iter_mut() {
-                p.flags |= DirectFlags::REJECTED;
-            }
             return &self.out[..self.count];
         };
+        self.fallback = false;
         self.paths[slot][..=self.spec.steps].copy_from_slice(&self.path[..=self.spec.steps]);
         self.valid[slot] = true;
         self.parts_flags = flags;
@@ -256,6 +382,23 @@ impl Combiner {
         self.publish(z, flags);
         self.t += 1;
         &self.out[..self.count]
+    }
+
+    /// Predicts sample `slot`'s own value `z` forward with the safe predictor (see the
+    /// module's doc), flagged FALLBACK, and WARMING_UP until MIN_SCORED_S of its origins
+    /// have been scored. A channel this one carries falls back too ([`Self::part`]).
+    fn fall_back(&mut self, z: f64, slot: usize, warming: u32) {
+        let slope = self.safe_slope[slot];
+        for (m, p) in self.path[..=self.spec.steps].iter_mut().enumerate() {
+            *p = m as f64 * slope;
+        }
+        self.fallback = true;
+        let flags = if self.safe_scored < self.min_scored {
+            DirectFlags::FALLBACK | DirectFlags::WARMING_UP
+        } else {
+            DirectFlags::FALLBACK | warming
+        };
+        self.publish(z, flags);
     }
 
     /// While any part warms up the combined errors are not scored; once all are warm the
@@ -268,15 +411,7 @@ impl Combiner {
             return flags;
         }
         if self.scoring_from.is_none() {
-            let e = Ewma::new(self.var[0].alpha);
-            for v in self
-                .var
-                .iter_mut()
-                .chain(self.rate.iter_mut())
-                .chain(self.accel.iter_mut())
-            {
-                *v = e;
-            }
+            self.stats = ErrorStats::new(self.stats.var[0].alpha);
             self.scoring_from = Some(self.t);
             self.scored = 0;
         }
@@ -287,50 +422,57 @@ impl Combiner {
         }
     }
 
-    /// Scores the origin whose last step has just arrived (`steps` samples ago): if it was
-    /// predicted, made since the parts were warm, and every sample of its window is here,
-    /// its errors at every step join the statistics. The errors are derived from the ring
-    /// of samples, which reaches back `steps` samples (RING = MAX_STEPS + 1).
+    /// Scores the origin whose last step has just arrived (`steps` samples ago): the safe
+    /// predictor's errors if the origin had a sample, and the combined path's if it was
+    /// predicted, made since the parts were warm, and every sample of its window is here.
+    /// The errors are derived from the ring of samples, which reaches back `steps`
+    /// samples (RING = MAX_STEPS + 1).
     fn score(&mut self) {
         let steps = self.spec.steps;
         let Some(s) = self.t.checked_sub(steps as u64) else {
             return;
         };
         let o = (s % RING as u64) as usize;
+        let mut e = [0.0; RING];
+        let slope = self.safe_slope[o];
+        if slope.is_finite() && self.errors(s, |m| m as f64 * slope, &mut e) {
+            self.safe_scored += 1;
+            self.safe_stats.push(&e, &self.spec, &self.stencils);
+        }
         if !self.valid[o] || self.scoring_from.is_none_or(|from| s < from) {
             return;
         }
-        let mut e = [0.0; RING];
-        for (m, (e, p)) in e
-            .iter_mut()
-            .zip(&self.paths[o])
-            .enumerate()
-            .take(steps + 1)
-            .skip(1)
-        {
+        let paths = &self.paths;
+        if self.errors(s, |m| paths[o][m], &mut e) {
+            self.scored += 1;
+            self.stats.push(&e, &self.spec, &self.stencils);
+        }
+    }
+
+    /// Origin `s`'s errors `e[m]`, m = 1..=steps, of a predicted path (offsets from its
+    /// sample); false if a sample of its window is missing.
+    fn errors(&self, s: u64, path: impl Fn(usize) -> f64, e: &mut [f64; RING]) -> bool {
+        let z0 = self.z[(s % RING as u64) as usize];
+        for (m, e) in e.iter_mut().enumerate().take(self.spec.steps + 1).skip(1) {
             let z = self.z[((s + m as u64) % RING as u64) as usize];
-            *e = (z - self.z[o]) - p;
+            *e = (z - z0) - path(m);
             if !e.is_finite() {
-                return;
+                return false;
             }
         }
-        self.scored += 1;
-        for (v, x) in self.var.iter_mut().zip(&e[1..=steps]) {
-            v.push(x * x);
-        }
-        for h in 1..=steps - self.spec.reach() {
-            let er = stencil::apply_slice(self.stencils.rate(h), &e[..=steps]);
-            let ea = stencil::apply_slice(self.stencils.accel(h), &e[..=steps]);
-            self.rate[h - 1].push(er * er);
-            self.accel[h - 1].push(ea * ea);
-        }
+        true
     }
 
     fn publish(&mut self, z: f64, flags: u32) {
         let nv = self.noise.variance();
         let max = self.spec.steps - self.spec.reach();
+        let stats = if self.fallback {
+            &self.safe_stats
+        } else {
+            &self.stats
+        };
         let mut sd_angle = [f64::INFINITY; MAX_STEPS];
-        for (sd, v) in sd_angle.iter_mut().zip(&self.var).take(max) {
+        for (sd, v) in sd_angle.iter_mut().zip(&stats.var).take(max) {
             *sd = clean_sd(v, nv);
         }
         self.sd1 = sd_angle[0];
@@ -353,8 +495,8 @@ impl Combiner {
                 rate: stencil::apply_slice(tr, &self.path),
                 accel: stencil::apply_slice(ta, &self.path),
                 sd,
-                sd_rate: clean_sd(&self.rate[h - 1], stencil::noise_gain(tr) * nv),
-                sd_accel: clean_sd(&self.accel[h - 1], stencil::noise_gain(ta) * nv),
+                sd_rate: clean_sd(&stats.rate[h - 1], stencil::noise_gain(tr) * nv),
+                sd_accel: clean_sd(&stats.accel[h - 1], stencil::noise_gain(ta) * nv),
                 lo95: angle - Z95 * sd,
                 hi95: angle + Z95 * sd,
                 lo50: angle - Z50 * sd,

@@ -149,33 +149,94 @@ fn a_carried_channel_adds_its_carriers_prediction() {
         .is_some_and(|c| c.carrier_missing == 0));
 }
 
-/// A missing carrier sample: the carried channel repeats its predictions, flagged
-/// REJECTED, counts it, and carries on.
+/// A carrier's outage (10 s of its samples missing) while the carried channel's own
+/// read on: the channel falls back to the hold of its own samples, flagged FALLBACK (not
+/// REJECTED), with the hold's own scored limits; it counts each sample and returns to the
+/// combined model afterwards. A missing sample of its own repeats the last predictions,
+/// flagged REJECTED.
 #[test]
-fn a_missing_carrier_sample_is_counted_and_repeated() {
+fn a_carriers_outage_falls_back_to_the_channels_own_hold() {
     let mut s = ship("def=roll:0.4");
+    let (out, back) = (2500..2700, 3600);
+    let l = 20; // 1.0 s, the second reported horizon
+    let mut hold_sq = (0.0, 0usize);
     let mut before = None;
-    for t in 0..3000 {
+    for t in 0..4000 {
         let mut v = two_channels(t, 0.4);
-        if t == 2500 {
+        if out.contains(&t) {
             v[0] = f64::NAN;
         }
+        if t == 3000 {
+            v[1] = f64::NAN;
+        }
+        if (500..2500).contains(&t) {
+            let e = two_channels(t + l, 0.4)[1] - two_channels(t, 0.4)[1];
+            hold_sq = (hold_sq.0 + e * e, hold_sq.1 + 1);
+        }
         s.step(&v);
-        let p = s.predictions(1)[0];
-        if t == 2499 {
+        let p = s.predictions(1)[1];
+        if out.contains(&t) {
+            assert_eq!(p.flags & DirectFlags::REJECTED, 0, "t {t}");
+            assert_ne!(p.flags & DirectFlags::FALLBACK, 0, "t {t}");
+            assert_eq!(
+                (p.angle, p.rate, p.accel),
+                (v[1], 0.0, 0.0),
+                "the hold, t {t}"
+            );
+            let hold_rms = (hold_sq.0 / hold_sq.1 as f64).sqrt();
+            assert!(
+                (p.sd / hold_rms - 1.0).abs() < 0.3,
+                "t {t}: sd {} against the hold's rms error {hold_rms}",
+                p.sd
+            );
+        }
+        if t == 2999 {
             before = Some(p);
         }
-        if t == 2500 {
+        if t == 3000 {
             assert_ne!(p.flags & DirectFlags::REJECTED, 0);
             let b = before.expect("the sample before");
             assert_eq!((p.angle, p.sd), (b.angle, b.sd), "repeated");
-        } else if t > 2500 {
-            assert_eq!(p.flags & DirectFlags::REJECTED, 0, "t {t}");
+        }
+        if t >= back {
+            assert_eq!(
+                p.flags & (DirectFlags::REJECTED | DirectFlags::FALLBACK),
+                0,
+                "t {t}"
+            );
         }
     }
     assert!(s.is_warm(1) && s.predictions(1)[0].sd.is_finite());
     let c = s.carry_counters(1).expect("carried");
-    assert_eq!((c.carrier_missing, c.rejected), (1, 0));
+    assert_eq!((c.carrier_missing, c.rejected), (200, 1));
+}
+
+/// A carried heading whose carrier is out carries its own rate of turn forward (a ship
+/// in a 0.5 °/s turn: 0.5° in 1 s), wrapped into [0, 360).
+#[test]
+fn a_carried_heading_falls_back_to_its_own_rate_of_turn() {
+    let n = names(&["roll", "yaw"]);
+    let level = DirectSpec::default_for_horizons(0.05, false, &[0.5, 1.0]);
+    let heading = DirectSpec::default_for_horizons(0.05, true, &[0.5, 1.0]);
+    let set = CarrySet::parse("yaw=roll:0.05", &n, &[false, true]).expect("carry");
+    let mut s = ShipModel::direct(&[level, heading], &[0.5, 1.0], set).expect("ship");
+    for t in 0..3000 {
+        let mut v = two_channels(t, 0.0);
+        let yaw = (350.0 + 0.5 * t as f64 * 0.05).rem_euclid(360.0);
+        v[1] = yaw;
+        if t >= 2900 {
+            v[0] = f64::NAN;
+        }
+        s.step(&v);
+        if t >= 2900 {
+            let p = s.predictions(1)[1];
+            assert_ne!(p.flags & DirectFlags::FALLBACK, 0, "t {t}");
+            let ahead = (yaw + 0.5).rem_euclid(360.0);
+            assert!((p.angle - ahead).abs() < 1e-9, "t {t}: {} {ahead}", p.angle);
+            assert!((p.rate - 0.5).abs() < 1e-9 && p.accel.abs() < 1e-9, "t {t}");
+            assert!(p.sd.is_finite(), "t {t}");
+        }
+    }
 }
 
 /// The combiner on known paths: a ramp z = a·t (no noise: Δ³z = 0), a residual that
@@ -200,10 +261,12 @@ fn the_combiner_scores_the_combined_errors() {
         let r = Part {
             path: &zero,
             flags: 0,
+            safe: false,
         };
         let k = Part {
             path: &carrier,
             flags: 0,
+            safe: false,
         };
         for t in 0..2000u64 {
             let z = if Some(t) == gap {
@@ -270,4 +333,89 @@ fn a_chain_of_carried_channels_warms_up_together() {
     // 10 s of scored origins after the parts are warm, plus the longest step
     assert!(def > roll + 200, "def {def} roll {roll}");
     assert_eq!(mast, def, "the carried carrier and the channel it carries");
+}
+
+/// The pipeline's default carries (launch/config/simulator.toml) on degenerate input:
+/// constants, steps, quantised data, scattered NaNs on a carrier and a carried channel,
+/// a carrier's 10 s outage, then a sine: never a non-finite or runaway prediction on any
+/// channel, a heading always in [0, 360), and every missing sample counted.
+#[test]
+fn degenerate_inputs_never_diverge_with_the_default_carries() {
+    let n = names(&[
+        "pitch",
+        "roll",
+        "yaw",
+        "def_bow",
+        "def_transverse",
+        "def_mast",
+    ]);
+    let headings = [false, false, true, false, false, false];
+    let set = CarrySet::parse(
+        "yaw=roll:0.0476514,def_bow=pitch:0.0093942,def_transverse=roll:0.00386322,\
+         def_mast=def_transverse:0.475257+roll:0.00110566",
+        &n,
+        &headings,
+    )
+    .expect("the default carries");
+    let hs = [0.25, 1.0];
+    let specs: Vec<DirectSpec> = headings
+        .iter()
+        .map(|&c| DirectSpec::default_for_horizons(0.05, c, &hs))
+        .collect();
+    let mut s = ShipModel::direct(&specs, &hs, set).expect("ship");
+    let mut dither = 1u64;
+    let (mut nan_roll, mut nan_def_t) = (0u64, 0u64);
+    for k in 0..6000u64 {
+        let t = k as f64 * 0.05;
+        let mut v = [0.0f64; 6];
+        for (c, x) in v.iter_mut().enumerate() {
+            let a = 1.0 + c as f64;
+            *x = match k {
+                0..=999 => 2.5 * a,
+                1000..=1999 => 7.5 * a,
+                2000..=3999 => {
+                    dither = dither.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    let d = (dither >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                    ((a * (0.9 * t + c as f64).sin() + 0.01 * d) * 100.0).round() / 100.0
+                }
+                _ => a * (1.1 * t + c as f64).sin(),
+            };
+        }
+        v[2] = (v[2] * 10.0 + 0.3 * t).rem_euclid(360.0);
+        if (4000..4200).contains(&k) || (k > 4200 && k % 50 == 0) {
+            v[1] = f64::NAN;
+            nan_roll += 1;
+        }
+        if k > 2000 && k % 70 == 0 {
+            v[4] = f64::NAN;
+            nan_def_t += 1;
+        }
+        s.step(&v);
+        for c in 0..6 {
+            for p in s.predictions(c) {
+                assert!(
+                    p.angle.is_finite() && p.rate.is_finite() && p.accel.is_finite(),
+                    "{k} channel {c}: {p:?}"
+                );
+                if c == 2 {
+                    assert!((0.0..360.0).contains(&p.angle), "{k}: {p:?}");
+                } else {
+                    assert!(p.angle.abs() < 100.0, "runaway at {k} channel {c}: {p:?}");
+                }
+            }
+        }
+    }
+    for c in 0..6 {
+        assert!(s.is_warm(c), "channel {c} warm at the end");
+    }
+    // def_transverse's own NaNs are its rejections; the roll's are its carried channels'
+    // fall-backs, and def_mast's (def_transverse carries it) both.
+    let roll = s.counters(1).0;
+    assert_eq!(roll.rejected, nan_roll);
+    for c in [2, 4] {
+        let cc = s.carry_counters(c).expect("carried");
+        let own = if c == 4 { nan_def_t } else { 0 };
+        assert_eq!(cc.rejected, own, "channel {c}");
+        assert!(cc.carrier_missing >= nan_roll - own, "channel {c}: {cc:?}");
+    }
 }

@@ -315,6 +315,26 @@ pub struct DirectEstimator {
     gain_short: Box<[[f64; MAX_REGRESSORS]; RING]>,
     z: [f64; RING],
     valid: [bool; RING],
+    /// Every target of the origin was a sample (none imputed): its error path is whole,
+    /// and its rate and acceleration errors can be scored.
+    complete: [bool; RING],
+    /// The origin's published prediction was the safe predictor's (the forecaster's
+    /// hold: the parameters it used were warming up or in fallback), by origin mod RING.
+    path_hold: [bool; RING],
+    /// Samples missing since the last accepted one (each imputed, see [`Self::update`]).
+    missing: u64,
+    /// A long gap ([`Self::in_long_gap`]): after more missing samples than the predicted
+    /// path is long, the imputed history (the path's end, held) is no prediction of the
+    /// sea, and the model's β on it was wild (a 10 s gap in the moderate sea's roll: 7.1°
+    /// rms at 0.5 s for the 5 s after it, the limits 50× the error for a minute). So for
+    /// the short bank's span after it (`regap_left`, samples left) the safe predictor
+    /// serves, flagged FALLBACK, and its origins are neither scored nor learnt; then,
+    /// until the gap has left the regressors' whole span (`broken_until`), the short bank
+    /// alone is published and learnt, the long bank, the family bank and the frozen one
+    /// neither serve nor are scored (`long_from`), and the family's record starts after
+    /// the gap (`clean_from`).
+    regap_left: u64,
+    broken_until: u64,
     pred: Box<[[f64; MAX_STEPS]; RING]>,
     pred_long: Box<[[f64; MAX_STEPS]; RING]>,
     pred_short: Box<[[f64; MAX_STEPS]; RING]>,
@@ -438,6 +458,11 @@ impl DirectEstimator {
             gain_short: Box::new([[0.0; MAX_REGRESSORS]; RING]),
             z: [0.0; RING],
             valid: [false; RING],
+            complete: [false; RING],
+            path_hold: [true; RING],
+            missing: 0,
+            regap_left: 0,
+            broken_until: 0,
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_long: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_short: Box::new([[0.0; MAX_STEPS]; RING]),
@@ -512,14 +537,39 @@ impl DirectEstimator {
         self.counters
     }
 
-    /// Takes sample t (degrees) and returns the parameters through it. A non-finite
-    /// sample is counted and ignored (state unchanged).
+    /// Takes sample t (degrees) and returns the parameters through it.
+    ///
+    /// A non-finite sample is counted and imputed: its slot of the history holds the
+    /// prediction of it that was published from the last accepted sample (z_K plus the
+    /// predicted path at the steps since; beyond the path's end, its end), nothing is
+    /// learnt or scored from it, and time moves on. Why: the regressors are lags of one
+    /// sampling grid. A sample left out joined the samples on either side of it as if they
+    /// were one interval apart, and every kernel across the join then saw a sea that does
+    /// not exist: one missing roll sample raised the 0.5 s error 7× for 5 s and the limits
+    /// 4× for a minute, 20 missing samples (1 s) raised it to 8.7° rms (a pipeline replay
+    /// of the moderate sea, session 25). The forecaster imputes the same way
+    /// ([`super::forecast::DirectForecaster::step`]).
     pub fn update(&mut self, z_deg: f64) -> &DirectParams {
         if !z_deg.is_finite() {
             self.counters.rejected += 1;
-            tracing::debug!(z_deg, "direct estimator: non-finite sample rejected");
+            tracing::debug!(z_deg, "direct estimator: non-finite sample imputed");
+            self.impute();
             return &self.params;
         }
+        if self.in_long_gap() {
+            // the history's short span holds imputed values that are no prediction
+            // (beyond the path's end): a warm-up of that span
+            self.regap_left = self.short_span as u64;
+            self.broken_until = self.t + self.regs.layout().span as u64;
+            self.long_from = self.long_from.max(self.broken_until);
+            self.clean_from = self.clean_from.max(self.t);
+            tracing::info!(
+                through = self.t,
+                missing = self.missing,
+                "direct estimator: long gap, the safe predictor serves while the history refills"
+            );
+        }
+        self.missing = 0;
         self.counters.accepted += 1;
         let z = if self.spec.circular {
             self.unwrap.unwrap(z_deg)
@@ -533,7 +583,9 @@ impl DirectEstimator {
         self.noise.push(zr);
 
         // (1) out-of-sample predictions of origin t with β through t − 1.
-        let ready = self.regs.filled(self.short_span);
+        let ready = self.regs.filled(self.short_span) && self.regap_left == 0;
+        self.regap_left = self.regap_left.saturating_sub(1);
+        self.path_hold[slot] = !ready || self.params.uses_fallback();
         if ready {
             self.regs.fill(&mut self.scratch);
             let (n, ns, nf) = (self.n, self.n_short, self.n_family);
@@ -568,8 +620,9 @@ impl DirectEstimator {
                 self.pred_pair[slot][h] = pair;
             }
         }
-        self.family_valid[slot] = ready && self.family_ready;
-        self.frozen_valid[slot] = ready && self.frozen_left > 0;
+        let whole = t >= self.broken_until;
+        self.family_valid[slot] = ready && self.family_ready && whole;
+        self.frozen_valid[slot] = ready && self.frozen_left > 0 && whole;
 
         // (2) targets that arrived with z_t: score and update β_h.
         let mut finite = true;
@@ -647,18 +700,20 @@ impl DirectEstimator {
             finite &= self
                 .rls_short
                 .update(&self.scratch[..self.n_short], &mut self.gain_short[slot]);
-            self.z[slot] = zr;
-            self.safe_slope[slot] = self.safe.slope(&self.regs);
             self.err[slot][0] = 0.0;
             self.hold[slot][0] = 0.0;
         }
+        // for every accepted sample: what a missing sample after it is imputed from
+        self.z[slot] = zr;
+        self.safe_slope[slot] = self.safe.slope(&self.regs);
         self.valid[slot] = ready;
+        self.complete[slot] = ready;
         self.refit_family();
 
         // (4) origin t − H is complete: rate and acceleration errors.
         if t >= self.steps as u64 {
             let s = ((t - self.steps as u64) % RING as u64) as usize;
-            if self.valid[s] {
+            if self.valid[s] && self.complete[s] {
                 self.derivative_errors(s);
             }
         }
@@ -670,23 +725,73 @@ impl DirectEstimator {
         &self.params
     }
 
+    /// More samples are missing than the predicted path is long (see `regap_left`).
+    fn in_long_gap(&self) -> bool {
+        self.missing as usize > self.steps
+    }
+
+    /// A missing sample t (see [`Self::update`]): the history gets its predicted value;
+    /// no prediction is recorded for origin t, no target is scored or learnt at t, and the
+    /// origins whose target it was lose their rate and acceleration scoring. Before any
+    /// sample there is nothing to impute and time does not start.
+    fn impute(&mut self) {
+        let t = self.t;
+        if t == 0 {
+            return;
+        }
+        self.missing += 1;
+        self.noise.gap();
+        let m = self.missing as usize;
+        let last = t - m as u64;
+        let s0 = (last % RING as u64) as usize;
+        let zr = if m < RING {
+            // the path published from the last accepted sample, s0 (its slot not yet
+            // overwritten): the safe predictor's, or the model's prediction
+            let h = m.min(self.steps);
+            let ahead = if self.path_hold[s0] {
+                h as f64 * self.safe_slope[s0]
+            } else {
+                self.pred[s0][h - 1]
+            };
+            self.z[s0] + ahead
+        } else {
+            // a gap longer than the ring: the last imputed value (the path's end)
+            self.regs.newest()
+        };
+        self.regs.push(self.regs.origin() + zr);
+        let slot = (t % RING as u64) as usize;
+        self.valid[slot] = false;
+        self.family_valid[slot] = false;
+        self.frozen_valid[slot] = false;
+        for h in 1..=self.steps.min(t as usize) {
+            self.complete[((t - h as u64) % RING as u64) as usize] = false;
+        }
+        self.t += 1;
+        self.params.through = t;
+        self.check(true);
+        self.publish_sd();
+    }
+
     /// β_h = w_h β_long,h + (1 − w_h)(u_h β_family,h + (1 − u_h) β_short,h) (a bank's
     /// missing regressors have coefficient 0; u_h = 0 until the family bank has a fit).
     fn publish_beta(&mut self) {
         let n = self.n;
         let (ns, nf) = (self.n_short.min(n), self.n_family.min(n));
-        let short_only = self.quarantine_left > 0 || self.relearn_left > 0;
+        let broken = self.t < self.broken_until;
+        let short_only = self.quarantine_left > 0 || self.relearn_left > 0 || broken;
         let frozen = self.frozen_left > 0;
         let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
         for h in 0..self.steps {
-            let w = if frozen {
+            let w = if broken {
+                0.0
+            } else if frozen {
                 self.combine_frozen[h].weight_cut(evidence, FROZEN_CUT)
             } else if short_only {
                 0.0
             } else {
                 self.combine[h].weight()
             };
-            let u = if self.family_ready {
+            let u = if self.family_ready && !broken {
                 self.combine_family[h].weight_after(evidence)
             } else {
                 0.0
@@ -941,7 +1046,8 @@ impl DirectEstimator {
             );
             self.rls.reset();
             self.rls_short.reset();
-            (self.quarantine_left, self.relearn_left, self.long_from) = (0, 0, self.t);
+            (self.quarantine_left, self.relearn_left) = (0, 0);
+            self.long_from = self.t.max(self.broken_until);
             self.frozen_left = 0;
             self.new_sea(self.t);
             for b in self
@@ -989,7 +1095,9 @@ impl DirectEstimator {
         if warming {
             flags |= DirectFlags::WARMING_UP;
         }
-        if settling {
+        if settling || self.regap_left > 0 || self.in_long_gap() {
+            // (in a long gap the sample after it is predicted by the safe predictor
+            // already)
             flags |= DirectFlags::FALLBACK;
         } else if worse {
             flags |= DirectFlags::FALLBACK;
@@ -1026,7 +1134,7 @@ impl DirectEstimator {
                 for c in self.combine.iter_mut() {
                     *c = Combination::new(c.s11.alpha);
                 }
-                self.long_from = self.t;
+                self.long_from = self.t.max(self.broken_until);
                 self.relearn_left = (RELEARN_S / self.spec.dt) as u64;
             }
         }
@@ -1034,6 +1142,10 @@ impl DirectEstimator {
         // once they hold a full time constant.
         let ready = self.settle + (self.spec.residual_tau_s / self.spec.dt) as u64;
         if self.t < ready {
+            return;
+        }
+        if self.missing > 0 {
+            // imputing: the statistics are those before the gap, nothing new to detect
             return;
         }
         let family_change = self.family_watch();

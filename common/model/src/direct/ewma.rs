@@ -69,6 +69,14 @@ impl NoiseEstimate {
         }
     }
 
+    /// A missing sample: the differences restart after it (a Δ³ across the gap would be
+    /// the sea's motion over it, not noise: after a 1 s gap in the roll the estimate rose
+    /// past the model's error variance and the published limits shrank 2–3× for a
+    /// minute). The mean is kept.
+    pub(crate) fn gap(&mut self) {
+        self.seen = 0;
+    }
+
     /// The noise variance σ² (0 before any estimate).
     pub(crate) fn variance(&self) -> f64 {
         self.mean.mean.max(0.0)

@@ -73,6 +73,10 @@ pub struct DirectForecaster {
     path: [f64; MAX_STEPS + 1],
     safe: SafePredictor,
     rejected: u64,
+    /// Samples missing since the last accepted one, and that one (relative to the
+    /// regressors' origin): a missing sample is imputed from them and `path`.
+    missing: usize,
+    last: f64,
     stencils: Box<Stencils>,
     /// Samples before φ's short-bank prefix is defined (the estimator publishes only that
     /// bank until the long kernels are filled, so the forecaster may predict from then).
@@ -98,6 +102,8 @@ impl DirectForecaster {
             path: [0.0; MAX_STEPS + 1],
             safe: SafePredictor::new(spec),
             rejected: 0,
+            missing: 0,
+            last: 0.0,
             stencils: Stencils::for_spec(spec),
             short_span: spec.short_span_samples(),
         };
@@ -131,7 +137,9 @@ impl DirectForecaster {
 
     /// Takes sample K and writes predictions of K + l into `out[..horizons]`, using
     /// `params` estimated through K − 1. Returns false (out untouched) for a rejected
-    /// (non-finite) sample.
+    /// (non-finite) sample, whose slot of the history then holds its prediction from the
+    /// last accepted sample (the path at the steps since, beyond its end its end), as the
+    /// estimator imputes it ([`super::DirectEstimator::update`]: why).
     pub fn step(
         &mut self,
         z_deg: f64,
@@ -140,6 +148,11 @@ impl DirectForecaster {
     ) -> bool {
         if !z_deg.is_finite() {
             self.rejected += 1;
+            if self.regs.count() > 0 {
+                self.missing += 1;
+                let v = self.last + self.path[self.missing.min(self.spec.steps)];
+                self.regs.push(self.regs.origin() + v);
+            }
             return false;
         }
         let z = if self.spec.circular {
@@ -148,6 +161,8 @@ impl DirectForecaster {
             z_deg
         };
         self.regs.push(z);
+        self.missing = 0;
+        self.last = self.regs.newest();
         let ready = self.regs.filled(self.short_span) && params.n as usize == self.n;
         if ready {
             self.regs.fill(&mut self.phi);

@@ -55,10 +55,21 @@ impl SafePredictor {
 
     /// Predicted change per sample ahead (0 for the hold, and until the window is full).
     pub fn slope(&self, regs: &Regressors) -> f64 {
-        if self.len == 0 || !regs.filled(self.len) {
+        self.slope_of(regs.filled(self.len), |j| regs.lag(j))
+    }
+
+    /// [`Self::slope`] from any history: `filled` when it holds the whole window, `lag(j)`
+    /// its sample j steps back (a carried channel's own samples, `crate::carry`).
+    pub fn slope_of(&self, filled: bool, lag: impl Fn(usize) -> f64) -> f64 {
+        if self.len == 0 || !filled {
             return 0.0;
         }
-        (0..self.len).map(|j| self.weights[j] * regs.lag(j)).sum()
+        (0..self.len).map(|j| self.weights[j] * lag(j)).sum()
+    }
+
+    /// The trend window in samples (0 for the hold).
+    pub fn window(&self) -> usize {
+        self.len
     }
 }
 

@@ -287,3 +287,74 @@ fn fits_on_a_worker_give_the_inline_parameters() {
         );
     }
 }
+
+/// Missing samples in the moderate preset's roll (simulated, seed 1), against the same
+/// model on the whole record: after gaps of 1 and 10 samples (imputed from the published
+/// path) the next 20 s of 0.5 s predictions are as good as the whole record's and their
+/// limits as wide; after a 10 s gap (200 samples, beyond the path) the safe predictor
+/// serves for the short bank's span, flagged FALLBACK, then the short bank alone, within
+/// 1.5× the whole record's error (measured 1.36) with honest limits. Before the imputation (session 25) one
+/// missing sample raised the roll's error 7× for 5 s in a pipeline replay.
+#[test]
+fn gaps_are_imputed_and_the_model_recovers() {
+    use swellcast_sea::{SeaConfig, SeaGenerator, SeaSample};
+    let cfg = SeaConfig::preset("moderate").expect("moderate preset");
+    let mut sea = SeaGenerator::new(&cfg, 1).expect("moderate sea");
+    let roll = cfg.channel_index("roll").expect("roll");
+    let l = 10; // 0.5 s
+    let n = 12000;
+    let gaps = [(4000usize, 1usize), (5500, 10), (7000, 200)];
+    let missing = |k: usize| gaps.iter().any(|&(a, g)| (a..a + g).contains(&k));
+    let mut whole = channel(false, &[0.5]);
+    let mut gappy = channel(false, &[0.5]);
+    let mut xs = Vec::with_capacity(n);
+    let mut pw = Vec::with_capacity(n);
+    let mut pg = Vec::with_capacity(n);
+    let mut s = SeaSample::default();
+    for k in 0..n {
+        sea.next(&mut s);
+        let z = s.measured[roll];
+        xs.push(s.truth[roll].angle);
+        pw.push(whole.step(z)[0]);
+        pg.push(gappy.step(if missing(k) { f64::NAN } else { z })[0]);
+    }
+    // (rms error, mean sd) of predictions made in k0..k1.
+    let score = |p: &[DirectPrediction], k0: usize, k1: usize| {
+        let e = (k0..k1)
+            .map(|k| (p[k].angle - xs[k + l]).powi(2))
+            .sum::<f64>();
+        let sd = (k0..k1).map(|k| p[k].sd).sum::<f64>();
+        let m = (k1 - k0) as f64;
+        ((e / m).sqrt(), sd / m)
+    };
+    for &(at, g) in &gaps[..2] {
+        let (a, b) = (at + g, at + g + 400);
+        let (ew, sw) = score(&pw, a, b);
+        let (eg, sg) = score(&pg, a, b);
+        assert!(eg < 1.15 * ew, "gap of {g}: error {eg} against {ew}");
+        assert!(
+            (sg / sw - 1.0).abs() < 0.25,
+            "gap of {g}: sd {sg} against {sw}"
+        );
+    }
+    let (at, g) = gaps[2];
+    let end = at + g;
+    let hold = DirectSpec::default_for(DT, false, 1.0).short_span_samples();
+    for p in &pg[end..end + hold] {
+        assert_ne!(
+            p.flags & DirectFlags::FALLBACK,
+            0,
+            "the safe predictor serves"
+        );
+    }
+    let (a, b) = (end + hold + l, end + hold + 1200);
+    let (ew, _) = score(&pw, a, b);
+    let (eg, sg) = score(&pg, a, b);
+    // measured 1.36: the short bank alone, until the gap has left the 100 s span
+    assert!(eg < 1.5 * ew, "after the long gap: error {eg} against {ew}");
+    assert!(
+        sg > 0.8 * eg && sg < 2.0 * eg,
+        "after the long gap: sd {sg}, error {eg}"
+    );
+    assert_eq!(gappy.estimator().counters().rejected, 211);
+}
