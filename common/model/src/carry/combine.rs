@@ -114,11 +114,19 @@ impl<'a> Part<'a> {
     /// sample was rejected (its path is then the previous sample's, not this one's). Its
     /// forecaster predicts with the safe predictor exactly while the flags say WARMING_UP
     /// or FALLBACK.
+    ///
+    /// A part on its restart bank (RESTART, the second after a long gap until its history
+    /// has refilled) counts as safe too: combined, the carried channel's path was better
+    /// than its own safe predictor (yaw 0.5 s, 0–5 s after the roll's 10 s outage: rms
+    /// 0.037° against 0.090°), but its limits, scored on the model's combined errors,
+    /// covered 76 % at 95 % (`examples/outages.rs`); its own safe predictor's limits are
+    /// calibrated.
     pub fn accepted(path: &'a [f64], flags: u32) -> Option<Self> {
         (flags & DirectFlags::REJECTED == 0).then_some(Part {
             path,
             flags,
-            safe: flags & (DirectFlags::WARMING_UP | DirectFlags::FALLBACK) != 0,
+            safe: flags & (DirectFlags::WARMING_UP | DirectFlags::FALLBACK | DirectFlags::RESTART)
+                != 0,
         })
     }
 }

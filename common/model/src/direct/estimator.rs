@@ -27,6 +27,7 @@ use super::ewma::{clean_sd, Ewma, NoiseEstimate};
 use super::family::deferred::{DeferredBank, Installed};
 use super::params::{DirectFlags, DirectParams};
 use super::regressors::{Layout, Regressors};
+use super::restart::RestartBank;
 use super::rls::{dot, SharedGain};
 use super::safe::SafePredictor;
 use super::stencil::{self, Stencils};
@@ -335,6 +336,18 @@ pub struct DirectEstimator {
     /// the gap (`clean_from`).
     regap_left: u64,
     broken_until: u64,
+    /// The published β are the short bank's alone because of a long gap (`broken_until`;
+    /// set by [`Self::publish_beta`]), and so were origin s's predictions (by s mod RING).
+    /// Why kept apart: the limits must be the served predictor's. Scored into the
+    /// combination's statistics, the short bank's errors after a 10 s roll outage left
+    /// the limits 5–10 % narrow for 30 s (the combination's errors before the gap, with a
+    /// 20 s memory), then too wide for 20 s when the combination came back
+    /// (`examples/outages.rs`).
+    serving_short: bool,
+    short_alone: [bool; RING],
+    /// Serves from its span after a long gap until the short bank's span has refilled
+    /// (flagged RESTART; the safe predictor before it).
+    restart: RestartBank,
     pred: Box<[[f64; MAX_STEPS]; RING]>,
     pred_long: Box<[[f64; MAX_STEPS]; RING]>,
     pred_short: Box<[[f64; MAX_STEPS]; RING]>,
@@ -343,6 +356,9 @@ pub struct DirectEstimator {
     pred_pair: Box<[[f64; MAX_STEPS]; RING]>,
     family_valid: [bool; RING],
     err: Box<[[f64; MAX_STEPS + 1]; RING]>,
+    /// The short bank's errors: its statistics (`short_var`, …) are scored on every origin,
+    /// so they are ready when a long gap leaves it alone (`serving_short`).
+    err_short: Box<[[f64; MAX_STEPS + 1]; RING]>,
     /// Errors of the safe predictor ([`SafePredictor`]; the hold for a level channel).
     hold: Box<[[f64; MAX_STEPS + 1]; RING]>,
     /// The safe predictor's slope at each origin.
@@ -358,6 +374,9 @@ pub struct DirectEstimator {
     hold_rate: [Ewma; MAX_STEPS],
     model_accel: [Ewma; MAX_STEPS],
     hold_accel: [Ewma; MAX_STEPS],
+    short_var: [Ewma; MAX_STEPS],
+    short_rate: [Ewma; MAX_STEPS],
+    short_accel: [Ewma; MAX_STEPS],
     noise: NoiseEstimate,
     /// Fast (3 s) error variances of model and safe predictor at the longest horizon: the
     /// fallback decision must follow a failure within seconds, not the 20 s of the limits.
@@ -463,6 +482,9 @@ impl DirectEstimator {
             missing: 0,
             regap_left: 0,
             broken_until: 0,
+            serving_short: false,
+            short_alone: [false; RING],
+            restart: RestartBank::new(spec, alpha),
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_long: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_short: Box::new([[0.0; MAX_STEPS]; RING]),
@@ -470,6 +492,7 @@ impl DirectEstimator {
             pred_pair: Box::new([[0.0; MAX_STEPS]; RING]),
             family_valid: [false; RING],
             err: Box::new([[0.0; MAX_STEPS + 1]; RING]),
+            err_short: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             hold: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             safe_slope: [0.0; RING],
             safe: SafePredictor::new(spec),
@@ -480,6 +503,9 @@ impl DirectEstimator {
             hold_rate: [e; MAX_STEPS],
             model_accel: [e; MAX_STEPS],
             hold_accel: [e; MAX_STEPS],
+            short_var: [e; MAX_STEPS],
+            short_rate: [e; MAX_STEPS],
+            short_accel: [e; MAX_STEPS],
             noise: NoiseEstimate::new(alpha),
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             quick_choice: Ewma::new(
@@ -566,7 +592,7 @@ impl DirectEstimator {
             tracing::info!(
                 through = self.t,
                 missing = self.missing,
-                "direct estimator: long gap, the safe predictor serves while the history refills"
+                "direct estimator: long gap, the safe predictor then the restart bank serve while the history refills"
             );
         }
         self.missing = 0;
@@ -584,10 +610,21 @@ impl DirectEstimator {
 
         // (1) out-of-sample predictions of origin t with β through t − 1.
         let ready = self.regs.filled(self.short_span) && self.regap_left == 0;
+        let restarting = self.restart_ready();
         self.regap_left = self.regap_left.saturating_sub(1);
-        self.path_hold[slot] = !ready || self.params.uses_fallback();
+        self.path_hold[slot] = !(ready || restarting) || self.params.uses_fallback();
+        self.short_alone[slot] = self.serving_short;
+        if restarting {
+            // only φ's prefix of the restart bank's span is real samples
+            self.regs.fill(&mut self.scratch);
+            self.restart.predict(slot, &self.scratch, self.steps);
+            for h in 1..=self.steps {
+                self.pred[slot][h - 1] = self.restart.prediction(slot, h);
+            }
+        }
         if ready {
             self.regs.fill(&mut self.scratch);
+            self.restart.predict(slot, &self.scratch, self.steps);
             let (n, ns, nf) = (self.n, self.n_short, self.n_family);
             for h in 0..self.steps {
                 // A frozen long bank's predictions are not published nor scored.
@@ -637,9 +674,15 @@ impl DirectEstimator {
             let y = zr - self.z[s];
             let e_oos = y - self.pred[s][h - 1];
             let e_safe = y - h as f64 * self.safe_slope[s];
+            let e_short = y - self.pred_short[s][h - 1];
             self.err[s][h] = e_oos;
             self.hold[s][h] = e_safe;
-            self.model_var[h - 1].push(e_oos * e_oos);
+            self.err_short[s][h] = e_short;
+            if !self.short_alone[s] {
+                self.model_var[h - 1].push(e_oos * e_oos);
+            }
+            self.short_var[h - 1].push(e_short * e_short);
+            finite &= self.restart.score(s, h, y, &self.phi[s]);
             self.hold_var[h - 1].push(e_safe * e_safe);
             if h == self.steps - self.reach {
                 self.quick_model.push(e_oos * e_oos);
@@ -700,7 +743,9 @@ impl DirectEstimator {
             finite &= self
                 .rls_short
                 .update(&self.scratch[..self.n_short], &mut self.gain_short[slot]);
+            finite &= self.restart.learn(slot, &self.scratch);
             self.err[slot][0] = 0.0;
+            self.err_short[slot][0] = 0.0;
             self.hold[slot][0] = 0.0;
         }
         // for every accepted sample: what a missing sample after it is imputed from
@@ -728,6 +773,39 @@ impl DirectEstimator {
     /// More samples are missing than the predicted path is long (see `regap_left`).
     fn in_long_gap(&self) -> bool {
         self.missing as usize > self.steps
+    }
+
+    /// The next origin is after a long gap, before the short bank's span has refilled
+    /// (`regap_left` > 0), with the restart bank's span of real samples since the gap.
+    fn restart_ready(&self) -> bool {
+        let since_gap = (self.short_span as u64 + 1).saturating_sub(self.regap_left);
+        self.regap_left > 0
+            && !self.in_long_gap()
+            && self.regs.filled(self.short_span)
+            && since_gap >= self.restart.span() as u64
+    }
+
+    /// The restart bank has been scored and does better than the safe predictor at the
+    /// check horizon (else the safe predictor serves after a gap, as before it).
+    fn restart_beats_safe(&self) -> bool {
+        let h = self.steps - self.reach - 1;
+        let r = self.restart.var[h];
+        r.weight > 0.5 && r.mean < self.hold_var[h].mean
+    }
+
+    /// The published β: the restart bank's (zero beyond its prefix of φ).
+    fn publish_restart_beta(&mut self) {
+        let nr = self.restart.regressors().min(self.n);
+        for (b, r) in self
+            .params
+            .beta
+            .iter_mut()
+            .zip(self.restart.beta.iter())
+            .take(self.steps)
+        {
+            b[..nr].copy_from_slice(&r[..nr]);
+            b[nr..self.n].fill(0.0);
+        }
     }
 
     /// A missing sample t (see [`Self::update`]): the history gets its predicted value;
@@ -778,6 +856,7 @@ impl DirectEstimator {
         let n = self.n;
         let (ns, nf) = (self.n_short.min(n), self.n_family.min(n));
         let broken = self.t < self.broken_until;
+        self.serving_short = broken;
         let short_only = self.quarantine_left > 0 || self.relearn_left > 0 || broken;
         let frozen = self.frozen_left > 0;
         let evidence = 1.0 - (-FAMILY_EVIDENCE_S / COMBINE_TAU_S).exp();
@@ -1019,16 +1098,24 @@ impl DirectEstimator {
     fn derivative_errors(&mut self, s: usize) {
         for h in 1..=self.steps - self.reach {
             let (r, a) = (self.stencils.rate(h), self.stencils.accel(h));
-            let (e, y) = (&self.err[s], &self.hold[s]);
+            let (e, y, es) = (&self.err[s], &self.hold[s], &self.err_short[s]);
             let er = stencil::apply_slice(r, e);
             let ea = stencil::apply_slice(a, e);
             let yr = stencil::apply_slice(r, y);
             let ya = stencil::apply_slice(a, y);
-            self.model_rate[h - 1].push(er * er);
-            self.model_accel[h - 1].push(ea * ea);
+            let sr = stencil::apply_slice(r, es);
+            let sa = stencil::apply_slice(a, es);
+            if !self.short_alone[s] {
+                self.model_rate[h - 1].push(er * er);
+                self.model_accel[h - 1].push(ea * ea);
+            }
+            self.short_rate[h - 1].push(sr * sr);
+            self.short_accel[h - 1].push(sa * sa);
             self.hold_rate[h - 1].push(yr * yr);
             self.hold_accel[h - 1].push(ya * ya);
         }
+        self.restart
+            .derivative_errors(s, self.steps - self.reach, &self.stencils);
     }
 
     /// The model's own checks: finite numbers, no divergence against the hold, and the
@@ -1036,8 +1123,13 @@ impl DirectEstimator {
     /// flagged.
     fn check(&mut self, finite: bool) {
         let h = self.steps - self.reach - 1;
-        let (m, hold) = (self.model_var[h].mean, self.hold_raw.mean);
-        let diverged = self.model_var[h].weight > 0.5 && m > DIVERGED * hold.max(f64::MIN_POSITIVE);
+        let served = if self.serving_short {
+            self.short_var[h]
+        } else {
+            self.model_var[h]
+        };
+        let (m, hold) = (served.mean, self.hold_raw.mean);
+        let diverged = served.weight > 0.5 && m > DIVERGED * hold.max(f64::MIN_POSITIVE);
         if !finite || !m.is_finite() || diverged {
             self.counters.resets += 1;
             tracing::warn!(
@@ -1046,6 +1138,7 @@ impl DirectEstimator {
             );
             self.rls.reset();
             self.rls_short.reset();
+            self.restart.reset();
             (self.quarantine_left, self.relearn_left) = (0, 0);
             self.long_from = self.t.max(self.broken_until);
             self.frozen_left = 0;
@@ -1063,7 +1156,7 @@ impl DirectEstimator {
             for c in self.combine.iter_mut() {
                 *c = Combination::new(c.s11.alpha);
             }
-            for v in self.model_var.iter_mut() {
+            for v in self.model_var.iter_mut().chain(self.short_var.iter_mut()) {
                 *v = Ewma::new(v.alpha);
             }
             self.quick_model = self.quick_hold;
@@ -1081,9 +1174,13 @@ impl DirectEstimator {
                 .iter_mut()
                 .chain(self.model_rate.iter_mut())
                 .chain(self.model_accel.iter_mut())
+                .chain(self.short_var.iter_mut())
+                .chain(self.short_rate.iter_mut())
+                .chain(self.short_accel.iter_mut())
             {
                 *v = Ewma::new(v.alpha);
             }
+            self.restart.forget_errors();
         }
         let (qm, qh) = (self.quick_model.mean, self.quick_hold.mean);
         self.detect_change(qm, m);
@@ -1095,7 +1192,10 @@ impl DirectEstimator {
         if warming {
             flags |= DirectFlags::WARMING_UP;
         }
-        if settling || self.regap_left > 0 || self.in_long_gap() {
+        if !settling && self.restart_ready() && self.restart_beats_safe() {
+            flags |= DirectFlags::RESTART;
+            self.publish_restart_beta();
+        } else if settling || self.regap_left > 0 || self.in_long_gap() {
             // (in a long gap the sample after it is predicted by the safe predictor
             // already)
             flags |= DirectFlags::FALLBACK;
@@ -1165,6 +1265,7 @@ impl DirectEstimator {
             let fast = 1.0 - self.spec.dt / CHANGE_FORGETTING_TAU_S;
             self.rls_short
                 .set_forgetting(fast.min(self.spec.forgetting));
+            self.restart.set_forgetting(fast.min(self.spec.forgetting));
             if self.n_short < self.n {
                 // An established long bank becomes the frozen candidate (during an
                 // earlier change's quarantine or relearning the frozen one is older and
@@ -1193,6 +1294,7 @@ impl DirectEstimator {
             if self.change_left == 0 {
                 self.rls.set_forgetting(self.spec.forgetting);
                 self.rls_short.set_forgetting(self.spec.forgetting);
+                self.restart.set_forgetting(self.spec.forgetting);
             }
         }
     }
@@ -1255,6 +1357,14 @@ impl DirectEstimator {
             let i = h - 1;
             let (v, r, a) = if hold {
                 (self.hold_var[i], self.hold_rate[i], self.hold_accel[i])
+            } else if self.params.flags & DirectFlags::RESTART != 0 {
+                (
+                    self.restart.var[i],
+                    self.restart.rate[i],
+                    self.restart.accel[i],
+                )
+            } else if self.serving_short {
+                (self.short_var[i], self.short_rate[i], self.short_accel[i])
             } else {
                 (self.model_var[i], self.model_rate[i], self.model_accel[i])
             };

@@ -35,6 +35,7 @@ pub mod family;
 pub mod forecast;
 pub mod params;
 pub mod regressors;
+pub mod restart;
 pub mod rls;
 pub mod safe;
 mod solve;

@@ -19,6 +19,9 @@ impl DirectFlags {
     pub const FALLBACK: u32 = 8;
     /// The sample was rejected (non-finite); the previous predictions are repeated.
     pub const REJECTED: u32 = 16;
+    /// The history is refilling after a long gap: the restart bank (the last second's
+    /// samples, [`super::restart`]) serves in place of the model, its own limits with it.
+    pub const RESTART: u32 = 32;
 }
 
 #[derive(Debug, Clone, Copy)]

@@ -292,8 +292,9 @@ fn fits_on_a_worker_give_the_inline_parameters() {
 /// model on the whole record: after gaps of 1 and 10 samples (imputed from the published
 /// path) the next 20 s of 0.5 s predictions are as good as the whole record's and their
 /// limits as wide; after a 10 s gap (200 samples, beyond the path) the safe predictor
-/// serves for the short bank's span, flagged FALLBACK, then the short bank alone, within
-/// 1.5× the whole record's error (measured 1.36) with honest limits. Before the imputation (session 25) one
+/// serves for the restart bank's span (1 s), flagged FALLBACK, then the restart bank,
+/// flagged RESTART, until the short bank's span has refilled, then the short bank alone,
+/// within 1.5× the whole record's error (measured 1.36) with honest limits. Before the imputation (session 25) one
 /// missing sample raised the roll's error 7× for 5 s in a pipeline replay.
 #[test]
 fn gaps_are_imputed_and_the_model_recovers() {
@@ -339,14 +340,35 @@ fn gaps_are_imputed_and_the_model_recovers() {
     }
     let (at, g) = gaps[2];
     let end = at + g;
-    let hold = DirectSpec::default_for(DT, false, 1.0).short_span_samples();
-    for p in &pg[end..end + hold] {
+    let spec = DirectSpec::default_for(DT, false, 1.0);
+    let hold = spec.short_span_samples();
+    // its regressors reach back span − 1 samples: it predicts from the span-th sample
+    let first = spec.prefix_layout(restart::RESTART_SPAN_S).span - 1;
+    for p in &pg[end..end + first] {
         assert_ne!(
             p.flags & DirectFlags::FALLBACK,
             0,
             "the safe predictor serves"
         );
     }
+    for (k, p) in pg.iter().enumerate().take(end + hold).skip(end + first) {
+        assert_eq!(
+            p.flags & (DirectFlags::RESTART | DirectFlags::FALLBACK),
+            DirectFlags::RESTART,
+            "the restart bank serves at {k}"
+        );
+    }
+    // the first second's hold, against the restart bank's from 1.5 s after the gap
+    let (eh, _) = score(&pg, end, end + first);
+    let (er, sr) = score(&pg, end + first + l, end + hold);
+    let (ew, _) = score(&pw, end + first + l, end + hold);
+    // measured: 0.070 of the hold's, 1.99× the whole record's, sd/error 1.08
+    assert!(er < 0.1 * eh, "restart bank: error {er}, the hold's {eh}");
+    assert!(er < 2.5 * ew, "restart bank: error {er} against {ew}");
+    assert!(
+        sr > 0.8 * er && sr < 1.5 * er,
+        "restart bank: sd {sr}, error {er}"
+    );
     let (a, b) = (end + hold + l, end + hold + 1200);
     let (ew, _) = score(&pw, a, b);
     let (eg, sg) = score(&pg, a, b);
