@@ -225,14 +225,19 @@ fn supervise(
             tracing::warn!("summary: {e}");
         }
     } else {
+        let latency = if s.latency_samples > 0 {
+            format!(
+                "end-to-end latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs ({} samples)",
+                s.latency_p50_us, s.latency_p99_us, s.latency_max_us, s.latency_samples
+            )
+        } else {
+            "no end-to-end latency measured (the pointing measures from 5 s into the stream)"
+                .to_string()
+        };
         eprintln!(
-            "swellcast run: {} frames in {:.1} s; end-to-end latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs ({} samples); services CPU {:.2} s ({:.2} % of one core); restarts {}",
+            "swellcast run: {} frames in {:.1} s; {latency}; services CPU {:.2} s ({:.2} % of one core); restarts {}",
             s.frames,
             wall,
-            s.latency_p50_us,
-            s.latency_p99_us,
-            s.latency_max_us,
-            s.latency_samples,
             cpu.map(|c| c.1).unwrap_or(f64::NAN),
             cpu.map(|c| 100.0 * c.1 / wall).unwrap_or(f64::NAN),
             sup.restarts

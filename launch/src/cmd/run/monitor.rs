@@ -152,9 +152,18 @@ impl Status {
                 c.reliable_s,
             ));
         }
+        if self.latency_samples > 0 {
+            out.push_str(&format!(
+                " | e2e p50 {:.0}µs p99 {:.0}µs",
+                self.latency_p50_us, self.latency_p99_us
+            ));
+        } else {
+            // the pointing measures from 5 s into the stream (the start-up transient)
+            out.push_str(" | e2e not yet measured");
+        }
         out.push_str(&format!(
-            " | e2e p50 {:.0}µs p99 {:.0}µs | stale {} | restarts {}",
-            self.latency_p50_us, self.latency_p99_us, self.stale, self.restarts
+            " | stale {} | restarts {}",
+            self.stale, self.restarts
         ));
         if self.end_of_stream {
             out.push_str(" | end of stream");
