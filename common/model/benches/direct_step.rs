@@ -289,6 +289,7 @@ fn carry_report() {
         let path: Vec<f64> = (0..=specs[1].steps).map(|m| 0.01 * m as f64).collect();
         let part = Part {
             path: &path,
+            sd: &[],
             flags: 0,
             safe: false,
         };

@@ -46,7 +46,11 @@ impl DirectChannel {
     /// The last forecast's predicted path and flags, if its sample was accepted: what a
     /// carried channel combines (`swellcast_model::carry`).
     pub fn part(&self) -> Option<Part<'_>> {
-        Part::accepted(self.forecaster.path(), self.out[0].flags)
+        Part::accepted(
+            self.forecaster.path(),
+            self.forecaster.sd_path(),
+            self.out[0].flags,
+        )
     }
 
     pub fn ready_for(&self, need: u64) -> bool {

@@ -26,6 +26,10 @@
 //! itself falls back to. The safe predictor is scored on every origin that has a sample,
 //! apart from the combined predictions, so its limits are ready when an outage starts.
 //!
+//! **A part restarting.** After a long gap a direct part serves its restart bank
+//! (RESTART): its path is a model's and is combined, but the limits are the parts' sds in
+//! quadrature and those origins are not scored ([`Combiner::restart_sd`]).
+//!
 //! Allocation-free per sample: every buffer is sized at construction.
 
 use crate::direct::ewma::{clean_sd, Ewma, NoiseEstimate};
@@ -48,7 +52,8 @@ const RING: usize = MAX_STEPS + 1;
 const MIN_SCORED_S: f64 = 10.0;
 
 /// The flags a carried channel's predictions inherit from its parts.
-const INHERITED: u32 = DirectFlags::WARMING_UP | DirectFlags::RESET | DirectFlags::FALLBACK;
+const INHERITED: u32 =
+    DirectFlags::WARMING_UP | DirectFlags::RESET | DirectFlags::FALLBACK | DirectFlags::RESTART;
 
 /// Counters of a carried channel.
 #[derive(Debug, Default, Clone, Copy, PartialEq)]
@@ -99,10 +104,11 @@ impl ErrorStats {
 }
 
 /// One part's contribution at sample K: its predicted path (offsets from its sample K,
-/// steps 0..=steps) and its predictions' flags.
+/// steps 0..=steps), the angle sd of its steps (index h − 1) and its predictions' flags.
 #[derive(Debug, Clone, Copy)]
 pub struct Part<'a> {
     pub path: &'a [f64],
+    pub sd: &'a [f64],
     pub flags: u32,
     /// The path is a safe predictor's (a direct channel warming up or in fallback), not a
     /// model's: a channel it carries then falls back to its own (see [`Combiner::step`]).
@@ -113,20 +119,13 @@ impl<'a> Part<'a> {
     /// A direct channel's part from its path and its predictions' flags, unless their
     /// sample was rejected (its path is then the previous sample's, not this one's). Its
     /// forecaster predicts with the safe predictor exactly while the flags say WARMING_UP
-    /// or FALLBACK.
-    ///
-    /// A part on its restart bank (RESTART, the second after a long gap until its history
-    /// has refilled) counts as safe too: combined, the carried channel's path was better
-    /// than its own safe predictor (yaw 0.5 s, 0–5 s after the roll's 10 s outage: rms
-    /// 0.037° against 0.090°), but its limits, scored on the model's combined errors,
-    /// covered 76 % at 95 % (`examples/outages.rs`); its own safe predictor's limits are
-    /// calibrated.
-    pub fn accepted(path: &'a [f64], flags: u32) -> Option<Self> {
+    /// or FALLBACK (on its restart bank, RESTART, its path is a model's).
+    pub fn accepted(path: &'a [f64], sd: &'a [f64], flags: u32) -> Option<Self> {
         (flags & DirectFlags::REJECTED == 0).then_some(Part {
             path,
+            sd,
             flags,
-            safe: flags & (DirectFlags::WARMING_UP | DirectFlags::FALLBACK | DirectFlags::RESTART)
-                != 0,
+            safe: flags & (DirectFlags::WARMING_UP | DirectFlags::FALLBACK) != 0,
         })
     }
 }
@@ -142,6 +141,15 @@ pub struct Combiner {
     /// Each origin's combined path, by origin mod RING, and whether it was predicted.
     paths: Box<[[f64; RING]; RING]>,
     valid: [bool; RING],
+    /// A part of origin s (by s mod RING) was on its restart bank (RESTART): its errors
+    /// are not the model's and are not scored (see [`Self::step`]).
+    restart_at: [bool; RING],
+    /// The parts' sds in quadrature at each step (index h − 1), while one is on its
+    /// restart bank.
+    sd_restart: [f64; MAX_STEPS],
+    /// The last published angle sd of each step (index h − 1): a channel this one
+    /// carries combines it ([`Self::part`]).
+    sd_steps: [f64; MAX_STEPS],
     /// The combined predictions' errors.
     stats: ErrorStats,
     /// The safe predictor on the channel's own samples (see the module's doc), its slope
@@ -212,6 +220,9 @@ impl Combiner {
             z: [f64::NAN; RING],
             paths: Box::new([[0.0; RING]; RING]),
             valid: [false; RING],
+            restart_at: [false; RING],
+            sd_restart: [f64::INFINITY; MAX_STEPS],
+            sd_steps: [f64::INFINITY; MAX_STEPS],
             stats: ErrorStats::new(alpha),
             safe: SafePredictor::new(spec),
             safe_slope: [f64::NAN; RING],
@@ -268,7 +279,8 @@ impl Combiner {
             return None;
         }
         // (its path combines models' paths even where a part is flagged FALLBACK: not safe)
-        Part::accepted(self.path(), self.out[0].flags).map(|p| Part {
+        let sd = &self.sd_steps[..self.spec.steps];
+        Part::accepted(self.path(), sd, self.out[0].flags).map(|p| Part {
             flags: self.parts_flags,
             safe: false,
             ..p
@@ -365,6 +377,7 @@ impl Combiner {
                 }
                 (carriers.len() >= self.carriers).then_some(flags & INHERITED)
             });
+        self.restart_at[slot] = false;
         let Some(flags) = parts else {
             self.valid[slot] = false;
             if z.is_finite() {
@@ -383,6 +396,10 @@ impl Combiner {
             return &self.out[..self.count];
         };
         self.fallback = false;
+        if flags & DirectFlags::RESTART != 0 {
+            self.restart_at[slot] = true;
+            self.restart_sd(residual, carriers);
+        }
         self.paths[slot][..=self.spec.steps].copy_from_slice(&self.path[..=self.spec.steps]);
         self.valid[slot] = true;
         self.parts_flags = flags;
@@ -390,6 +407,29 @@ impl Combiner {
         self.publish(z, flags);
         self.t += 1;
         &self.out[..self.count]
+    }
+
+    /// A part is on its restart bank (RESTART: the second after its long gap until its
+    /// history has refilled): the limits are the parts' sds in quadrature, not the
+    /// combined model's scored errors. Why: the combination's errors before the gap,
+    /// with a 20 s memory, are not those of a restart bank; scored on them the yaw's
+    /// limits covered 76 % at 95 % 0–5 s after the roll's 10 s outage
+    /// (`examples/outages.rs`). The parts' errors are nearly independent here (the
+    /// carried share of a restarting carrier is small), and those origins are not scored.
+    fn restart_sd(&mut self, residual: Option<Part<'_>>, carriers: &[Option<Part<'_>>]) {
+        let sd_of = |p: Option<Part<'_>>, m: usize| {
+            p.and_then(|p| p.sd.get(m).copied())
+                .unwrap_or(f64::INFINITY)
+        };
+        for (m, q) in self.sd_restart[..self.spec.steps].iter_mut().enumerate() {
+            let mut v = sd_of(residual, m).powi(2);
+            for (g, c) in self.gains.iter().zip(carriers).take(self.carriers) {
+                if *g != 0.0 {
+                    v += (g * sd_of(*c, m)).powi(2);
+                }
+            }
+            *q = v.sqrt();
+        }
     }
 
     /// Predicts sample `slot`'s own value `z` forward with the safe predictor (see the
@@ -447,7 +487,7 @@ impl Combiner {
             self.safe_scored += 1;
             self.safe_stats.push(&e, &self.spec, &self.stencils);
         }
-        if !self.valid[o] || self.scoring_from.is_none_or(|from| s < from) {
+        if !self.valid[o] || self.restart_at[o] || self.scoring_from.is_none_or(|from| s < from) {
             return;
         }
         let paths = &self.paths;
@@ -479,11 +519,19 @@ impl Combiner {
         } else {
             &self.stats
         };
+        let restart = !self.fallback && flags & DirectFlags::RESTART != 0;
         let mut sd_angle = [f64::INFINITY; MAX_STEPS];
-        for (sd, v) in sd_angle.iter_mut().zip(&stats.var).take(max) {
+        // the restart limits' rate and acceleration: the scored ones, scaled as the angle's
+        let mut scale = [1.0; MAX_STEPS];
+        for (h, (sd, v)) in sd_angle.iter_mut().zip(&stats.var).take(max).enumerate() {
             *sd = clean_sd(v, nv);
+            if restart {
+                scale[h] = self.sd_restart[h] / *sd;
+                *sd = self.sd_restart[h];
+            }
         }
         self.sd1 = sd_angle[0];
+        self.sd_steps = sd_angle;
         let reliable_s = if flags & DirectFlags::WARMING_UP == 0 {
             reliable_horizon(&sd_angle[..max], self.spec.tolerance_deg, self.spec.dt)
         } else {
@@ -503,8 +551,9 @@ impl Combiner {
                 rate: stencil::apply_slice(tr, &self.path),
                 accel: stencil::apply_slice(ta, &self.path),
                 sd,
-                sd_rate: clean_sd(&stats.rate[h - 1], stencil::noise_gain(tr) * nv),
-                sd_accel: clean_sd(&stats.accel[h - 1], stencil::noise_gain(ta) * nv),
+                sd_rate: scale[h - 1] * clean_sd(&stats.rate[h - 1], stencil::noise_gain(tr) * nv),
+                sd_accel: scale[h - 1]
+                    * clean_sd(&stats.accel[h - 1], stencil::noise_gain(ta) * nv),
                 lo95: angle - Z95 * sd,
                 hi95: angle + Z95 * sd,
                 lo50: angle - Z50 * sd,

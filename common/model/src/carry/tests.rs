@@ -260,11 +260,13 @@ fn the_combiner_scores_the_combined_errors() {
         let mut c = Combiner::new(&spec, &carry, &[0.5, 1.0]).expect("combiner");
         let r = Part {
             path: &zero,
+            sd: &[],
             flags: 0,
             safe: false,
         };
         let k = Part {
             path: &carrier,
+            sd: &[],
             flags: 0,
             safe: false,
         };
@@ -418,4 +420,73 @@ fn degenerate_inputs_never_diverge_with_the_default_carries() {
         assert_eq!(cc.rejected, own, "channel {c}");
         assert!(cc.carrier_missing >= nan_roll - own, "channel {c}: {cc:?}");
     }
+}
+
+/// The moderate preset's roll out for 10 s (simulated, seed 1) while the yaw it carries
+/// reads on: once the roll is back the residual and the roll serve their restart banks
+/// (one second after the gap, until their short banks' spans have refilled) and the
+/// yaw combines them, flagged RESTART, with the parts' limits in quadrature. Before
+/// (session 26) the yaw served its own safe predictor there, 4× the error (outages:
+/// 0.060° rms at 0.5 s 5–15 s after, against 0.014° combined); combined with the scored
+/// limits its 95 % limits covered 76 %.
+#[test]
+fn a_restarting_carrier_is_combined_with_its_own_limits() {
+    use swellcast_sea::{SeaConfig, SeaGenerator, SeaSample};
+    let cfg = SeaConfig::preset("moderate").expect("moderate preset");
+    let mut sea = SeaGenerator::new(&cfg, 1).expect("moderate sea");
+    let (roll, yaw) = (
+        cfg.channel_index("roll").expect("roll"),
+        cfg.channel_index("yaw").expect("yaw"),
+    );
+    let n = names(&["roll", "yaw"]);
+    let h = [0.5, 1.0];
+    let specs = [
+        DirectSpec::default_for_horizons(0.05, false, &h),
+        DirectSpec::default_for_horizons(0.05, true, &h),
+    ];
+    let set = CarrySet::parse("yaw=roll:0.0476514", &n, &[false, true]).expect("carry");
+    let mut s = ShipModel::direct(&specs, &h, set).expect("ship");
+    let (l, total, out) = (10, 12000, 7000..7200);
+    let short = specs[1].short_span_samples();
+    let mut truth = Vec::with_capacity(total);
+    let mut preds = Vec::with_capacity(total);
+    let mut sample = SeaSample::default();
+    for t in 0..total {
+        sea.next(&mut sample);
+        let mut v = [sample.measured[roll], sample.measured[yaw]];
+        if out.contains(&t) {
+            v[0] = f64::NAN;
+        }
+        truth.push(sample.truth[yaw].angle);
+        s.step(&v);
+        preds.push(s.predictions(1)[0]);
+    }
+    // (rms error, rms sd) of the 0.5 s predictions made in k0..k1 (the truth unwrapped
+    // against the prediction)
+    let score = |k0: usize, k1: usize| {
+        let (mut se, mut sv) = (0.0, 0.0);
+        for k in k0..k1 {
+            let e = (preds[k].angle - truth[k + l] + 540.0).rem_euclid(360.0) - 180.0;
+            se += e * e;
+            sv += preds[k].sd * preds[k].sd;
+        }
+        let m = (k1 - k0) as f64;
+        ((se / m).sqrt(), (sv / m).sqrt())
+    };
+    let (a, b) = (out.end + 20, out.end + short);
+    for (k, p) in preds.iter().enumerate().take(b).skip(a) {
+        assert_eq!(
+            p.flags & (DirectFlags::RESTART | DirectFlags::FALLBACK),
+            DirectFlags::RESTART,
+            "the restart banks combined at {k}"
+        );
+    }
+    let (er, sr) = score(a + l, b);
+    let (es, _) = score(9000, 11000);
+    // measured: 1.95× the steady error, sd / error 0.96
+    assert!(er < 2.5 * es, "restarting: error {er}, steady {es}");
+    assert!(
+        sr > 0.8 * er && sr < 1.5 * er,
+        "restarting: sd {sr}, error {er}"
+    );
 }

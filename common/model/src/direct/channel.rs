@@ -42,6 +42,11 @@ impl DirectChannel {
         self.fc.path()
     }
 
+    /// The angle sd of that path's steps ([`DirectForecaster::sd_path`]).
+    pub fn sd_path(&self) -> &[f64] {
+        self.fc.sd_path()
+    }
+
     pub fn estimator(&self) -> &DirectEstimator {
         &self.est
     }

@@ -78,7 +78,8 @@ impl AnyChannelModel {
     pub fn direct_part(&self) -> Option<crate::carry::Part<'_>> {
         match self {
             AnyChannelModel::Direct(m) => {
-                crate::carry::Part::accepted(m.channel.path(), m.out.first().map_or(0, |p| p.flags))
+                let flags = m.out.first().map_or(0, |p| p.flags);
+                crate::carry::Part::accepted(m.channel.path(), m.channel.sd_path(), flags)
             }
             AnyChannelModel::Paper(_) => None,
         }

@@ -71,6 +71,10 @@ pub struct DirectForecaster {
     /// The predicted path z_{K+m} − z_K for m = 0..=steps (the safe predictor's under a
     /// fallback).
     path: [f64; MAX_STEPS + 1],
+    /// The angle sd of each step (index h − 1) of the last accepted sample's parameters:
+    /// what a carried channel adds in quadrature while a part is on its restart bank
+    /// ([`crate::carry`]).
+    sd_path: [f64; MAX_STEPS],
     safe: SafePredictor,
     rejected: u64,
     /// Samples missing since the last accepted one, and that one (relative to the
@@ -100,6 +104,7 @@ impl DirectForecaster {
             count: horizons_s.len(),
             phi: [0.0; MAX_REGRESSORS],
             path: [0.0; MAX_STEPS + 1],
+            sd_path: [f64::INFINITY; MAX_STEPS],
             safe: SafePredictor::new(spec),
             rejected: 0,
             missing: 0,
@@ -174,6 +179,7 @@ impl DirectForecaster {
         }
         let reliable = self.reliable_horizon(params);
         self.fill_path(params, hold);
+        self.sd_path = params.sd_angle;
         for (i, o) in out.iter_mut().take(self.count).enumerate() {
             let h = self.steps[i];
             let p0 = self.path[h];
@@ -217,6 +223,11 @@ impl DirectForecaster {
     /// channel adds its carriers' paths to its residual's ([`crate::carry`]).
     pub fn path(&self) -> &[f64] {
         &self.path[..=self.spec.steps]
+    }
+
+    /// The angle sd of the last accepted sample's path at steps 1..=steps (index h − 1).
+    pub fn sd_path(&self) -> &[f64] {
+        &self.sd_path[..self.spec.steps]
     }
 }
 
