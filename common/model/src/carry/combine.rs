@@ -150,6 +150,13 @@ pub struct Combiner {
     /// The last published angle sd of each step (index h − 1): a channel this one
     /// carries combines it ([`Self::part`]).
     sd_steps: [f64; MAX_STEPS],
+    /// The channel's own samples missing in a row, and whether the last such run was a
+    /// long gap (longer than the path) whose parts have not yet left their safe
+    /// predictors and restart banks.
+    own_missing: usize,
+    after_gap: bool,
+    /// The last step's limits are the parts' in quadrature ([`Self::restart_sd`]).
+    restarting: bool,
     /// The combined predictions' errors.
     stats: ErrorStats,
     /// The safe predictor on the channel's own samples (see the module's doc), its slope
@@ -223,6 +230,9 @@ impl Combiner {
             restart_at: [false; RING],
             sd_restart: [f64::INFINITY; MAX_STEPS],
             sd_steps: [f64::INFINITY; MAX_STEPS],
+            own_missing: 0,
+            after_gap: false,
+            restarting: false,
             stats: ErrorStats::new(alpha),
             safe: SafePredictor::new(spec),
             safe_slope: [f64::NAN; RING],
@@ -319,9 +329,12 @@ impl Combiner {
                 z_deg
             };
             self.noise.push(u);
+            self.after_gap |= self.own_missing > self.spec.steps;
+            self.own_missing = 0;
             u
         } else {
             self.counters.rejected += 1;
+            self.own_missing += 1;
             self.noise.gap();
             // the trend window spans consecutive samples only
             self.own_count = 0;
@@ -396,7 +409,11 @@ impl Combiner {
             return &self.out[..self.count];
         };
         self.fallback = false;
-        if flags & DirectFlags::RESTART != 0 {
+        // after the channel's own long gap its residual had the gap too: its safe
+        // predictor, then its restart bank
+        self.after_gap &= flags & (DirectFlags::FALLBACK | DirectFlags::RESTART) != 0;
+        self.restarting = flags & DirectFlags::RESTART != 0 || self.after_gap;
+        if self.restarting {
             self.restart_at[slot] = true;
             self.restart_sd(residual, carriers);
         }
@@ -410,12 +427,15 @@ impl Combiner {
     }
 
     /// A part is on its restart bank (RESTART: the second after its long gap until its
-    /// history has refilled): the limits are the parts' sds in quadrature, not the
-    /// combined model's scored errors. Why: the combination's errors before the gap,
-    /// with a 20 s memory, are not those of a restart bank; scored on them the yaw's
-    /// limits covered 76 % at 95 % 0–5 s after the roll's 10 s outage
+    /// history has refilled), or the residual on its safe predictor or restart bank after
+    /// the channel's own long gap: the limits are the parts' sds in quadrature, not the
+    /// combined model's scored errors, and those origins are not scored. Why: the
+    /// combination's errors before the gap, with a 20 s memory, are not those of a
+    /// restart bank or a hold; scored on them the yaw's limits covered 76 % at 95 % 0–5 s
+    /// after the roll's 10 s outage, and after the yaw's own 10 s outage 50 % (the
+    /// residual's hold), then, the hold's errors scored, 100 % for a minute
     /// (`examples/outages.rs`). The parts' errors are nearly independent here (the
-    /// carried share of a restarting carrier is small), and those origins are not scored.
+    /// carried share of a carrier is small).
     fn restart_sd(&mut self, residual: Option<Part<'_>>, carriers: &[Option<Part<'_>>]) {
         let sd_of = |p: Option<Part<'_>>, m: usize| {
             p.and_then(|p| p.sd.get(m).copied())
@@ -519,7 +539,7 @@ impl Combiner {
         } else {
             &self.stats
         };
-        let restart = !self.fallback && flags & DirectFlags::RESTART != 0;
+        let restart = !self.fallback && self.restarting;
         let mut sd_angle = [f64::INFINITY; MAX_STEPS];
         // the restart limits' rate and acceleration: the scored ones, scaled as the angle's
         let mut scale = [1.0; MAX_STEPS];

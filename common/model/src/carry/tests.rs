@@ -1,6 +1,6 @@
 use super::*;
 use crate::direct::{DirectFlags, DirectSpec};
-use crate::ShipModel;
+use crate::{Prediction, ShipModel};
 
 fn names(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
@@ -422,15 +422,11 @@ fn degenerate_inputs_never_diverge_with_the_default_carries() {
     }
 }
 
-/// The moderate preset's roll out for 10 s (simulated, seed 1) while the yaw it carries
-/// reads on: once the roll is back the residual and the roll serve their restart banks
-/// (one second after the gap, until their short banks' spans have refilled) and the
-/// yaw combines them, flagged RESTART, with the parts' limits in quadrature. Before
-/// (session 26) the yaw served its own safe predictor there, 4× the error (outages:
-/// 0.060° rms at 0.5 s 5–15 s after, against 0.014° combined); combined with the scored
-/// limits its 95 % limits covered 76 %.
-#[test]
-fn a_restarting_carrier_is_combined_with_its_own_limits() {
+/// The moderate preset's roll and the yaw it carries (simulated, seed 1, 1800 s), channel
+/// `blank` (0 the roll, 1 the yaw) missing for 10 s every 120 s from 400 s: the yaw's
+/// 0.5 s predictions, its truth, the samples at which the outages end, and how many
+/// samples after that the short bank's span has refilled.
+fn yaw_outages(blank: usize) -> (Vec<Prediction>, Vec<f64>, Vec<usize>, usize) {
     use swellcast_sea::{SeaConfig, SeaGenerator, SeaSample};
     let cfg = SeaConfig::preset("moderate").expect("moderate preset");
     let mut sea = SeaGenerator::new(&cfg, 1).expect("moderate sea");
@@ -446,47 +442,95 @@ fn a_restarting_carrier_is_combined_with_its_own_limits() {
     ];
     let set = CarrySet::parse("yaw=roll:0.0476514", &n, &[false, true]).expect("carry");
     let mut s = ShipModel::direct(&specs, &h, set).expect("ship");
-    let (l, total, out) = (10, 12000, 7000..7200);
-    let short = specs[1].short_span_samples();
+    let (total, first, every, gap) = (36000, 8000, 2400, 200);
+    let out = |t: usize| t >= first && (t - first) % every < gap;
     let mut truth = Vec::with_capacity(total);
     let mut preds = Vec::with_capacity(total);
     let mut sample = SeaSample::default();
     for t in 0..total {
         sea.next(&mut sample);
         let mut v = [sample.measured[roll], sample.measured[yaw]];
-        if out.contains(&t) {
-            v[0] = f64::NAN;
+        if out(t) {
+            v[blank] = f64::NAN;
         }
         truth.push(sample.truth[yaw].angle);
         s.step(&v);
         preds.push(s.predictions(1)[0]);
     }
-    // (rms error, rms sd) of the 0.5 s predictions made in k0..k1 (the truth unwrapped
-    // against the prediction)
-    let score = |k0: usize, k1: usize| {
-        let (mut se, mut sv) = (0.0, 0.0);
-        for k in k0..k1 {
-            let e = (preds[k].angle - truth[k + l] + 540.0).rem_euclid(360.0) - 180.0;
-            se += e * e;
-            sv += preds[k].sd * preds[k].sd;
-        }
-        let m = (k1 - k0) as f64;
-        ((se / m).sqrt(), (sv / m).sqrt())
-    };
-    let (a, b) = (out.end + 20, out.end + short);
-    for (k, p) in preds.iter().enumerate().take(b).skip(a) {
-        assert_eq!(
-            p.flags & (DirectFlags::RESTART | DirectFlags::FALLBACK),
-            DirectFlags::RESTART,
-            "the restart banks combined at {k}"
-        );
+    let ends = (first + gap..total - every).step_by(every).collect();
+    (preds, truth, ends, specs[1].short_span_samples())
+}
+
+/// Pooled over the outages ending at `ends`, the 0.5 s (10-sample) predictions made from
+/// `a` to `b` samples after each: rms error, rms sd and the 95 % limits' coverage, the
+/// truth unwrapped against the prediction.
+fn zone(preds: &[Prediction], truth: &[f64], ends: &[usize], a: usize, b: usize) -> [f64; 3] {
+    let (mut se, mut sv, mut hits, mut m) = (0.0, 0.0, 0, 0);
+    for k in ends.iter().flat_map(|e| e + a..e + b) {
+        let e = (preds[k].angle - truth[k + 10] + 540.0).rem_euclid(360.0) - 180.0;
+        se += e * e;
+        sv += preds[k].sd * preds[k].sd;
+        hits += usize::from(e.abs() <= 1.959964 * preds[k].sd);
+        m += 1;
     }
-    let (er, sr) = score(a + l, b);
-    let (es, _) = score(9000, 11000);
-    // measured: 1.95× the steady error, sd / error 0.96
+    let m = m as f64;
+    [(se / m).sqrt(), (sv / m).sqrt(), hits as f64 / m]
+}
+
+/// The roll out for 10 s while the yaw it carries reads on: once the roll is back the
+/// residual and the roll serve their restart banks (one second after the gap, until
+/// their short banks' spans have refilled) and the yaw combines them, flagged RESTART,
+/// with the parts' limits in quadrature. Before (session 26) the yaw served its own safe
+/// predictor there, 4× the error (outages: 0.060° rms at 0.5 s 5–15 s after, against
+/// 0.014° combined); combined with the scored limits its 95 % limits covered 76 %.
+#[test]
+fn a_restarting_carrier_is_combined_with_its_own_limits() {
+    let (preds, truth, ends, refilled) = yaw_outages(0);
+    for &e in &ends {
+        for (k, p) in preds.iter().enumerate().take(e + refilled).skip(e + 20) {
+            assert_eq!(
+                p.flags & (DirectFlags::RESTART | DirectFlags::FALLBACK),
+                DirectFlags::RESTART,
+                "the restart banks combined at {k}"
+            );
+        }
+    }
+    let [er, sr, c95] = zone(&preds, &truth, &ends, 30, refilled);
+    let [es, _, _] = zone(&preds, &truth, &ends, 1200, 2200);
+    // measured: 1.89× the steady error, sd / error 0.95, cov95 0.943
     assert!(er < 2.5 * es, "restarting: error {er}, steady {es}");
     assert!(
-        sr > 0.8 * er && sr < 1.5 * er,
+        sr > 0.8 * er && sr < 1.3 * er,
         "restarting: sd {sr}, error {er}"
+    );
+    assert!(c95 > 0.9, "restarting: 95 % limits cover {c95}");
+}
+
+/// The yaw's own sensor out for 10 s: after it its residual (which had the gap too)
+/// serves its safe predictor, the rate of turn of the samples since the gap, then its
+/// restart bank; the limits are the parts' in quadrature and those origins are not
+/// scored. With the combination's scored limits (outages, seeds 1–4) the 0.5 s 95 %
+/// limits covered 82 % for 5 s after the gap, then, the errors after the gap scored,
+/// 99 % 15–30 s after; and before the safe predictor's slope ignored the gap's imputed
+/// values, 50 % for 5 s (0.17° rms against 0.036°).
+#[test]
+fn after_its_own_long_gap_a_carried_channel_has_the_parts_limits() {
+    let (preds, truth, ends, _) = yaw_outages(1);
+    let [e5, s5, c5] = zone(&preds, &truth, &ends, 0, 100);
+    let [e30, s30, c30] = zone(&preds, &truth, &ends, 300, 600);
+    let [es, _, _] = zone(&preds, &truth, &ends, 1200, 2200);
+    // measured: 0-5 s 3.9× the steady error, cov95 0.943; 15-30 s 0.946 (0.83 and 0.989
+    // with the scored limits)
+    assert!(
+        e5 < 5.0 * es,
+        "0-5 s after the gap: error {e5}, steady {es}"
+    );
+    assert!(
+        c5 > 0.9,
+        "0-5 s after: 95 % limits cover {c5} (sd {s5}, error {e5})"
+    );
+    assert!(
+        c30 < 0.975,
+        "15-30 s after: 95 % limits cover {c30} (sd {s30}, error {e30})"
     );
 }

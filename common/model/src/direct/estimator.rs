@@ -344,6 +344,9 @@ pub struct DirectEstimator {
     /// 20 s memory), then too wide for 20 s when the combination came back
     /// (`examples/outages.rs`).
     serving_short: bool,
+    /// Samples accepted since the last long gap (`usize::MAX` before any): the safe
+    /// predictor's slope uses these only ([`SafePredictor::slope_recent`]).
+    real: usize,
     short_alone: [bool; RING],
     /// Serves from its span after a long gap until the short bank's span has refilled
     /// (flagged RESTART; the safe predictor before it).
@@ -483,6 +486,7 @@ impl DirectEstimator {
             regap_left: 0,
             broken_until: 0,
             serving_short: false,
+            real: usize::MAX,
             short_alone: [false; RING],
             restart: RestartBank::new(spec, alpha),
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
@@ -586,6 +590,7 @@ impl DirectEstimator {
             // the history's short span holds imputed values that are no prediction
             // (beyond the path's end): a warm-up of that span
             self.regap_left = self.short_span as u64;
+            self.real = 0;
             self.broken_until = self.t + self.regs.layout().span as u64;
             self.long_from = self.long_from.max(self.broken_until);
             self.clean_from = self.clean_from.max(self.t);
@@ -596,6 +601,7 @@ impl DirectEstimator {
             );
         }
         self.missing = 0;
+        self.real = self.real.saturating_add(1);
         self.counters.accepted += 1;
         let z = if self.spec.circular {
             self.unwrap.unwrap(z_deg)
@@ -750,7 +756,7 @@ impl DirectEstimator {
         }
         // for every accepted sample: what a missing sample after it is imputed from
         self.z[slot] = zr;
-        self.safe_slope[slot] = self.safe.slope(&self.regs);
+        self.safe_slope[slot] = self.safe.slope_recent(&self.regs, self.real);
         self.valid[slot] = ready;
         self.complete[slot] = ready;
         self.refit_family();

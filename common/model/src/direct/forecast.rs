@@ -81,6 +81,9 @@ pub struct DirectForecaster {
     /// regressors' origin): a missing sample is imputed from them and `path`.
     missing: usize,
     last: f64,
+    /// Samples accepted since the last long gap, as the estimator counts them (its safe
+    /// predictor's slope, [`SafePredictor::slope_recent`]).
+    real: usize,
     stencils: Box<Stencils>,
     /// Samples before φ's short-bank prefix is defined (the estimator publishes only that
     /// bank until the long kernels are filled, so the forecaster may predict from then).
@@ -109,6 +112,7 @@ impl DirectForecaster {
             rejected: 0,
             missing: 0,
             last: 0.0,
+            real: usize::MAX,
             stencils: Stencils::for_spec(spec),
             short_span: spec.short_span_samples(),
         };
@@ -128,7 +132,7 @@ impl DirectForecaster {
     fn fill_path(&mut self, params: &DirectParams, safe: bool) {
         let steps = self.spec.steps;
         if safe {
-            let slope = self.safe.slope(&self.regs);
+            let slope = self.safe.slope_recent(&self.regs, self.real);
             for (m, p) in self.path[..=steps].iter_mut().enumerate() {
                 *p = m as f64 * slope;
             }
@@ -166,6 +170,10 @@ impl DirectForecaster {
             z_deg
         };
         self.regs.push(z);
+        if self.missing > self.spec.steps {
+            self.real = 0;
+        }
+        self.real = self.real.saturating_add(1);
         self.missing = 0;
         self.last = self.regs.newest();
         let ready = self.regs.filled(self.short_span) && params.n as usize == self.n;

@@ -18,6 +18,9 @@ use super::DirectSpec;
 /// Longest trend window, samples.
 pub const MAX_TREND: usize = 256;
 
+/// Fewest samples after a long gap for a slope of their own ([`SafePredictor::slope_recent`]).
+pub const MIN_RECENT: usize = 4;
+
 #[derive(Debug, Clone)]
 pub struct SafePredictor {
     /// w_j: weight of z_{t−j} in the per-sample slope (Σ w_j = 0, Σ −j·w_j = 1).
@@ -56,6 +59,27 @@ impl SafePredictor {
     /// Predicted change per sample ahead (0 for the hold, and until the window is full).
     pub fn slope(&self, regs: &Regressors) -> f64 {
         self.slope_of(regs.filled(self.len), |j| regs.lag(j))
+    }
+
+    /// [`Self::slope`] when only the last `real` samples of the history are measured
+    /// (after a long gap; `usize::MAX` without one): their own least-squares slope while
+    /// they are fewer than the window, the hold below MIN_RECENT. Why: the window across
+    /// the gap's imputed values (the path from before it, then its end) is no rate of
+    /// turn; after the yaw's 10 s outage it gave 0.34° rms at 0.5 s for the first second.
+    pub fn slope_recent(&self, regs: &Regressors, real: usize) -> f64 {
+        if real >= self.len {
+            return self.slope(regs);
+        }
+        if real < MIN_RECENT {
+            return 0.0;
+        }
+        let k = real as f64;
+        let mean = -(k - 1.0) / 2.0;
+        let ss = k * (k * k - 1.0) / 12.0;
+        (0..real)
+            .map(|j| (-(j as f64) - mean) * regs.lag(j))
+            .sum::<f64>()
+            / ss
     }
 
     /// [`Self::slope`] from any history: `filled` when it holds the whole window, `lag(j)`
@@ -106,5 +130,36 @@ mod tests {
         // Not yet a full window: the hold.
         let short = regs_with(&spec, |k| 0.1 * k as f64, 5);
         assert_eq!(safe.slope(&short), 0.0);
+    }
+
+    /// After a long gap only the samples since count: 0.1° per sample after 100 samples of
+    /// an imputed flat history (the gap) is 0.1 from MIN_RECENT samples on, the hold
+    /// before; without a gap (`usize::MAX`) it is the whole window's slope.
+    #[test]
+    fn after_a_gap_only_the_measured_samples_count() {
+        let spec = DirectSpec::default_for(0.05, true, 1.0);
+        let safe = SafePredictor::new(&spec);
+        let turn = |real: usize| {
+            move |k: usize| {
+                if k + real >= 100 {
+                    50.0 + 0.1 * (k + real - 100) as f64
+                } else {
+                    7.0
+                }
+            }
+        };
+        for real in [MIN_RECENT, 7, safe.window() - 1] {
+            let regs = regs_with(&spec, turn(real), 100);
+            let s = safe.slope_recent(&regs, real);
+            assert!((s - 0.1).abs() < 1e-9, "{real} samples: slope {s}");
+            // across the gap the window's slope is no rate of turn
+            assert!((safe.slope(&regs) - 0.1).abs() > 0.1, "{real}");
+        }
+        let regs = regs_with(&spec, turn(MIN_RECENT - 1), 100);
+        assert_eq!(safe.slope_recent(&regs, MIN_RECENT - 1), 0.0);
+        let regs = regs_with(&spec, |k| 0.1 * k as f64, 100);
+        assert_eq!(safe.slope_recent(&regs, usize::MAX), safe.slope(&regs));
+        let level = SafePredictor::new(&DirectSpec::default_for(0.05, false, 1.0));
+        assert_eq!(level.slope_recent(&regs, 5), 0.0);
     }
 }
