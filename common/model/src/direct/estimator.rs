@@ -37,6 +37,9 @@ use super::{DirectSpec, DirectSpecError, MAX_REGRESSORS, MAX_STEPS};
 const RING: usize = MAX_STEPS + 1;
 /// A model whose error variance exceeds the hold's by this factor is reset.
 const DIVERGED: f64 = 100.0;
+/// The short and restart banks' rate and acceleration errors are kept on every this
+/// many origins ([`DirectEstimator::derivative_errors`]).
+const SPARSE_EVERY: u64 = 4;
 /// Time constant of the fallback decision's error averages, seconds.
 const QUICK_TAU_S: f64 = 3.0;
 /// Fall back when the model's recent error variance exceeds the safe predictor's by this
@@ -378,8 +381,11 @@ pub struct DirectEstimator {
     model_accel: [Ewma; MAX_STEPS],
     hold_accel: [Ewma; MAX_STEPS],
     short_var: [Ewma; MAX_STEPS],
+    /// (on every SPARSE_EVERY-th origin, [`Self::derivative_errors`])
     short_rate: [Ewma; MAX_STEPS],
     short_accel: [Ewma; MAX_STEPS],
+    /// Origins whose whole error path has been scored.
+    scored_paths: u64,
     noise: NoiseEstimate,
     /// Fast (3 s) error variances of model and safe predictor at the longest horizon: the
     /// fallback decision must follow a failure within seconds, not the 20 s of the limits.
@@ -432,6 +438,7 @@ impl DirectEstimator {
         let (n_short, short_span) = (spec.short_regressors(), spec.short_span_samples());
         let alpha = (spec.dt / spec.residual_tau_s).min(1.0);
         let e = Ewma::new(alpha);
+        let sparse = Ewma::new((alpha * SPARSE_EVERY as f64).min(1.0));
         let mut params = DirectParams::empty();
         params.n = n as u16;
         params.steps = spec.steps as u16;
@@ -488,7 +495,7 @@ impl DirectEstimator {
             serving_short: false,
             real: usize::MAX,
             short_alone: [false; RING],
-            restart: RestartBank::new(spec, alpha),
+            restart: RestartBank::new(spec, alpha, sparse.alpha),
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_long: Box::new([[0.0; MAX_STEPS]; RING]),
             pred_short: Box::new([[0.0; MAX_STEPS]; RING]),
@@ -508,8 +515,9 @@ impl DirectEstimator {
             model_accel: [e; MAX_STEPS],
             hold_accel: [e; MAX_STEPS],
             short_var: [e; MAX_STEPS],
-            short_rate: [e; MAX_STEPS],
-            short_accel: [e; MAX_STEPS],
+            short_rate: [sparse; MAX_STEPS],
+            short_accel: [sparse; MAX_STEPS],
+            scored_paths: 0,
             noise: NoiseEstimate::new(alpha),
             quick_model: Ewma::new((spec.dt / QUICK_TAU_S).min(1.0)),
             quick_choice: Ewma::new(
@@ -1101,7 +1109,14 @@ impl DirectEstimator {
             .map_or(u64::MAX, |f| t + f.window() as u64);
     }
 
+    /// Origin `s`'s rate and acceleration errors (its whole error path has arrived). The
+    /// short and restart banks' are kept on every SPARSE_EVERY-th origin only (their
+    /// means' weights scaled to the same memory): they serve only after a long gap, and
+    /// neighbouring origins' errors are nearly the same numbers; on every origin they
+    /// cost ~1 µs per sample (benches/direct_step.rs).
     fn derivative_errors(&mut self, s: usize) {
+        self.scored_paths = self.scored_paths.wrapping_add(1);
+        let sparse = self.scored_paths.is_multiple_of(SPARSE_EVERY);
         for h in 1..=self.steps - self.reach {
             let (r, a) = (self.stencils.rate(h), self.stencils.accel(h));
             let (e, y, es) = (&self.err[s], &self.hold[s], &self.err_short[s]);
@@ -1109,19 +1124,23 @@ impl DirectEstimator {
             let ea = stencil::apply_slice(a, e);
             let yr = stencil::apply_slice(r, y);
             let ya = stencil::apply_slice(a, y);
-            let sr = stencil::apply_slice(r, es);
-            let sa = stencil::apply_slice(a, es);
             if !self.short_alone[s] {
                 self.model_rate[h - 1].push(er * er);
                 self.model_accel[h - 1].push(ea * ea);
             }
-            self.short_rate[h - 1].push(sr * sr);
-            self.short_accel[h - 1].push(sa * sa);
+            if sparse {
+                let sr = stencil::apply_slice(r, es);
+                let sa = stencil::apply_slice(a, es);
+                self.short_rate[h - 1].push(sr * sr);
+                self.short_accel[h - 1].push(sa * sa);
+            }
             self.hold_rate[h - 1].push(yr * yr);
             self.hold_accel[h - 1].push(ya * ya);
         }
-        self.restart
-            .derivative_errors(s, self.steps - self.reach, &self.stencils);
+        if sparse {
+            self.restart
+                .derivative_errors(s, self.steps - self.reach, &self.stencils);
+        }
     }
 
     /// The model's own checks: finite numbers, no divergence against the hold, and the

@@ -44,11 +44,13 @@ pub struct RestartBank {
 
 impl RestartBank {
     /// A bank over the first regressors of `spec`'s φ that reach back RESTART_SPAN_S,
-    /// its error statistics with smoothing `alpha` (the model's).
-    pub fn new(spec: &DirectSpec, alpha: f64) -> Self {
+    /// its angle errors' means with smoothing `alpha` (the model's), its rate and
+    /// acceleration errors' with `sparse_alpha` (the estimator scores those on every few
+    /// origins only, the same memory).
+    pub fn new(spec: &DirectSpec, alpha: f64, sparse_alpha: f64) -> Self {
         let layout = spec.prefix_layout(RESTART_SPAN_S);
         let n = layout.count();
-        let e = Ewma::new(alpha);
+        let (e, sparse) = (Ewma::new(alpha), Ewma::new(sparse_alpha));
         RestartBank {
             n,
             span: layout.span,
@@ -58,8 +60,8 @@ impl RestartBank {
             pred: Box::new([[0.0; MAX_STEPS]; RING]),
             err: Box::new([[0.0; MAX_STEPS + 1]; RING]),
             var: [e; MAX_STEPS],
-            rate: [e; MAX_STEPS],
-            accel: [e; MAX_STEPS],
+            rate: [sparse; MAX_STEPS],
+            accel: [sparse; MAX_STEPS],
         }
     }
 
