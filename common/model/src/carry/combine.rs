@@ -138,12 +138,10 @@ pub struct Combiner {
     unwrap: Unwrapper,
     /// Unwrapped samples by t mod RING (NaN where rejected).
     z: [f64; RING],
-    /// Each origin's combined path, by origin mod RING, and whether it was predicted.
+    /// Each origin's combined path, by origin mod RING, and whether it is scored (it was
+    /// predicted, and no part was restarting: see [`Self::restart_sd`]).
     paths: Box<[[f64; RING]; RING]>,
     valid: [bool; RING],
-    /// A part of origin s (by s mod RING) was on its restart bank (RESTART): its errors
-    /// are not the model's and are not scored (see [`Self::step`]).
-    restart_at: [bool; RING],
     /// The parts' sds in quadrature at each step (index h − 1), while one is on its
     /// restart bank.
     sd_restart: [f64; MAX_STEPS],
@@ -227,7 +225,6 @@ impl Combiner {
             z: [f64::NAN; RING],
             paths: Box::new([[0.0; RING]; RING]),
             valid: [false; RING],
-            restart_at: [false; RING],
             sd_restart: [f64::INFINITY; MAX_STEPS],
             sd_steps: [f64::INFINITY; MAX_STEPS],
             own_missing: 0,
@@ -390,7 +387,6 @@ impl Combiner {
                 }
                 (carriers.len() >= self.carriers).then_some(flags & INHERITED)
             });
-        self.restart_at[slot] = false;
         let Some(flags) = parts else {
             self.valid[slot] = false;
             if z.is_finite() {
@@ -414,11 +410,11 @@ impl Combiner {
         self.after_gap &= flags & (DirectFlags::FALLBACK | DirectFlags::RESTART) != 0;
         self.restarting = flags & DirectFlags::RESTART != 0 || self.after_gap;
         if self.restarting {
-            self.restart_at[slot] = true;
             self.restart_sd(residual, carriers);
         }
         self.paths[slot][..=self.spec.steps].copy_from_slice(&self.path[..=self.spec.steps]);
-        self.valid[slot] = true;
+        // a restarting part's errors are not the model's: not scored
+        self.valid[slot] = !self.restarting;
         self.parts_flags = flags;
         let flags = self.warm_up(flags);
         self.publish(z, flags);
@@ -507,7 +503,7 @@ impl Combiner {
             self.safe_scored += 1;
             self.safe_stats.push(&e, &self.spec, &self.stencils);
         }
-        if !self.valid[o] || self.restart_at[o] || self.scoring_from.is_none_or(|from| s < from) {
+        if !self.valid[o] || self.scoring_from.is_none_or(|from| s < from) {
             return;
         }
         let paths = &self.paths;

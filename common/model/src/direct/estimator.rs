@@ -628,17 +628,17 @@ impl DirectEstimator {
         self.regap_left = self.regap_left.saturating_sub(1);
         self.path_hold[slot] = !(ready || restarting) || self.params.uses_fallback();
         self.short_alone[slot] = self.serving_short;
-        if restarting {
-            // only φ's prefix of the restart bank's span is real samples
+        if ready || restarting {
             self.regs.fill(&mut self.scratch);
             self.restart.predict(slot, &self.scratch, self.steps);
+        }
+        if restarting {
+            // only φ's prefix of the restart bank's span is real samples
             for h in 1..=self.steps {
                 self.pred[slot][h - 1] = self.restart.prediction(slot, h);
             }
         }
         if ready {
-            self.regs.fill(&mut self.scratch);
-            self.restart.predict(slot, &self.scratch, self.steps);
             let (n, ns, nf) = (self.n, self.n_short, self.n_family);
             for h in 0..self.steps {
                 // A frozen long bank's predictions are not published nor scored.
